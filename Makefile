@@ -1,0 +1,36 @@
+# startle: `make run` sets up, builds and serves on http://127.0.0.1:8080; `make test` sets
+# up, builds and runs every test. With CI=true warnings are errors and tests run under
+# AddressSanitizer + UndefinedBehaviorSanitizer in their own build directory.
+JOBS ?= $(shell nproc)
+ifeq ($(CI),true)
+BUILD_DIR ?= build-ci
+CMAKE_FLAGS ?= -DSTARTLE_WERROR=ON -DSTARTLE_SANITIZE=address,undefined -DCMAKE_BUILD_TYPE=RelWithDebInfo
+else
+BUILD_DIR ?= build
+CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo
+endif
+
+.PHONY: all setup configure build web run test clean
+
+all: build
+
+setup:
+	./scripts/setup.sh
+
+configure:
+	cmake -S . -B $(BUILD_DIR) $(CMAKE_FLAGS)
+
+build: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+web:
+	@if [ -f web/package.json ]; then cd web && npm run --silent build; fi
+
+run: setup build web
+	$(BUILD_DIR)/server/startle serve --config config/default.json
+
+test: setup build web
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 900
+
+clean:
+	rm -rf build build-ci

@@ -1,0 +1,119 @@
+#include "core/config/config_loader.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "core/config/config_error.hpp"
+#include "core/config/schema_validator.hpp"
+
+namespace startle::config {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError(file.string(), "", "cannot open file");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Turns nlohmann's byte offset into "line L, column C" so the user can find the mistake.
+std::string position_of(const std::string& text, std::size_t byte) {
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i < text.size() && i + 1 < byte; ++i) {
+    if (text[i] == '\n') { ++line; col = 1; } else { ++col; }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+json parse_json_file(const fs::path& file) {
+  const std::string text = read_text(file);
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    std::string what = e.what();
+    const auto colon = what.rfind(": ");
+    throw ConfigError(file.string(), "", "invalid JSON at " + position_of(text, e.byte) +
+                                             (colon == std::string::npos ? "" : " (" + what.substr(colon + 2) + ")"));
+  }
+}
+
+}  // namespace
+
+const json& Config::at(const std::string& dotted_path) const {
+  const json* node = &root;
+  std::stringstream parts(dotted_path);
+  std::string part;
+  while (std::getline(parts, part, '.')) {
+    if (!node->is_object() || !node->contains(part)) throw ConfigError(file.string(), dotted_path, "not set");
+    node = &(*node)[part];
+  }
+  return *node;
+}
+
+fs::path startle_home() {
+  if (const char* env = std::getenv("STARTLE_HOME"); env && *env) return fs::path(env);
+  return fs::path(STARTLE_SOURCE_DIR);
+}
+
+fs::path default_config_path() { return startle_home() / "config" / "default.json"; }
+fs::path default_schema_dir() { return startle_home() / "config" / "schema"; }
+
+json load_schema(const fs::path& schema_dir) {
+  json schema = {{"type", "object"}, {"properties", json::object()}, {"additionalProperties", false}};
+  if (!fs::is_directory(schema_dir)) throw ConfigError(schema_dir.string(), "", "schema directory not found");
+  for (const auto& entry : fs::directory_iterator(schema_dir)) {
+    const std::string name = entry.path().filename().string();
+    const std::string suffix = ".schema.json";
+    if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
+    schema["properties"][name.substr(0, name.size() - suffix.size())] = parse_json_file(entry.path());
+  }
+  return schema;
+}
+
+void apply_override(json& document, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError("--set", assignment, "expected KEY.PATH=VALUE");
+  const std::string key = assignment.substr(0, eq);
+  const std::string raw = assignment.substr(eq + 1);
+  json value = json::parse(raw, nullptr, /*allow_exceptions=*/false);
+  if (value.is_discarded()) value = raw;
+  json* node = &document;
+  std::stringstream parts(key);
+  std::string part;
+  std::vector<std::string> keys;
+  while (std::getline(parts, part, '.')) {
+    if (part.empty()) throw ConfigError("--set", key, "empty path component");
+    keys.push_back(part);
+  }
+  for (size_t i = 0; i + 1 < keys.size(); ++i) {
+    if (!node->contains(keys[i])) (*node)[keys[i]] = json::object();
+    node = &(*node)[keys[i]];
+    if (!node->is_object()) throw ConfigError("--set", key, "'" + keys[i] + "' is not an object");
+  }
+  (*node)[keys.back()] = value;
+}
+
+Config validate_config(const json& document, const std::string& origin, const fs::path& path_base,
+                       const fs::path& schema_dir) {
+  const json schema = load_schema(schema_dir);
+  ValidationContext ctx{origin, path_base, schema_dir.parent_path()};
+  return Config{fs::path(origin), validate(document, schema, ctx)};
+}
+
+Config load_config(const fs::path& file, const std::vector<std::string>& overrides, const fs::path& schema_dir) {
+  json document = parse_json_file(file);
+  if (!document.is_object()) throw ConfigError(file.string(), "", "expected a JSON object at the top level");
+  for (const auto& o : overrides) apply_override(document, o);
+  const fs::path base = fs::absolute(file).parent_path();
+  Config cfg = validate_config(document, file.string(), base, schema_dir);
+  cfg.file = file;
+  return cfg;
+}
+
+}  // namespace startle::config

@@ -1,0 +1,32 @@
+// The asynchronous HTTP/1.1 server (Boost.Beast): accepts connections, reads one request at a
+// time per connection with a body-size limit and a timeout, answers through the Router, keeps
+// connections alive. Runs on a caller-owned io_context driven by a small thread pool.
+#pragma once
+#include <boost/asio.hpp>
+#include <memory>
+#include <string>
+
+#include "server/http/router.hpp"
+
+namespace startle::server {
+
+struct HttpServerOptions {
+  std::string bind = "127.0.0.1";
+  unsigned short port = 8080;
+  std::size_t max_body_bytes = 64 * 1024 * 1024;
+};
+
+class HttpServer {
+ public:
+  HttpServer(boost::asio::io_context& ioc, const HttpServerOptions& options, const Router& router);
+  ~HttpServer();
+  void start();  // throws if the address cannot be bound
+  void stop();   // stops accepting; open sessions finish their current exchange
+  unsigned short port() const;  // the bound port (useful with port 0 in tests)
+
+ private:
+  class Listener;
+  std::shared_ptr<Listener> listener_;
+};
+
+}  // namespace startle::server

@@ -1,0 +1,35 @@
+# One GoogleTest executable per folder tests/<area>/ (named startle_test_<area>); every test is
+# registered with CTest. Tests find the real binary through STARTLE_BINARY and the shared
+# fixtures through STARTLE_DATA / STARTLE_TEST_MODELS (see tests/support/test_env.hpp).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB STARTLE_TEST_AREAS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(area_dir ${STARTLE_TEST_AREAS})
+  if(NOT IS_DIRECTORY ${area_dir})
+    continue()
+  endif()
+  get_filename_component(area ${area_dir} NAME)
+  file(GLOB_RECURSE area_sources CONFIGURE_DEPENDS ${area_dir}/*_test.cpp)
+  if(NOT area_sources)
+    continue()
+  endif()
+  set(target startle_test_${area})
+  add_executable(${target} ${area_sources})
+  target_link_libraries(${target} PRIVATE startle_models startle_core GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE
+    STARTLE_BINARY="$<TARGET_FILE:startle>"
+    STARTLE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+    STARTLE_DEFAULT_TEST_MODELS="${PROJECT_SOURCE_DIR}/../shared/models")
+  add_dependencies(${target} startle)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
+endforeach()
+
+# Browser tests (tests/web/*.test.mjs) run the real server in headless Chromium.
+file(GLOB STARTLE_BROWSER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/web/*.test.mjs)
+foreach(browser_test ${STARTLE_BROWSER_TESTS})
+  get_filename_component(name ${browser_test} NAME_WE)
+  add_test(NAME web.${name} COMMAND node ${browser_test})
+  set_tests_properties(web.${name} PROPERTIES LABELS web
+    ENVIRONMENT "STARTLE_BINARY=$<TARGET_FILE:startle>;STARTLE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endforeach()
