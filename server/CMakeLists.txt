@@ -4,4 +4,3 @@
 file(GLOB_RECURSE STARTLE_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(startle ${STARTLE_SERVER_SOURCES})
 target_link_libraries(startle PRIVATE startle_models startle_core CLI11::CLI11 Boost::headers)
-target_compile_definitions(startle PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
