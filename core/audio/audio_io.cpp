@@ -1,0 +1,243 @@
+#include "core/audio/audio_io.hpp"
+
+#include <samplerate.h>
+#include <sndfile.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+
+namespace startle::audio {
+namespace {
+
+struct SndfileCloser {
+  void operator()(SNDFILE* f) const { sf_close(f); }
+};
+using SndfilePtr = std::unique_ptr<SNDFILE, SndfileCloser>;
+
+// libsndfile virtual IO over a byte string (read) or a growing buffer (write).
+struct MemoryFile {
+  std::string data;
+  sf_count_t pos = 0;
+};
+
+sf_count_t mem_length(void* user) { return static_cast<sf_count_t>(static_cast<MemoryFile*>(user)->data.size()); }
+sf_count_t mem_seek(sf_count_t offset, int whence, void* user) {
+  auto* m = static_cast<MemoryFile*>(user);
+  sf_count_t base = whence == SEEK_SET ? 0 : whence == SEEK_CUR ? m->pos : static_cast<sf_count_t>(m->data.size());
+  const sf_count_t target = base + offset;
+  if (target < 0) return -1;
+  m->pos = target;
+  return m->pos;
+}
+sf_count_t mem_read(void* ptr, sf_count_t count, void* user) {
+  auto* m = static_cast<MemoryFile*>(user);
+  const auto size = static_cast<sf_count_t>(m->data.size());
+  if (count <= 0 || m->pos >= size) return 0;
+  const sf_count_t n = std::min(count, size - m->pos);
+  std::memcpy(ptr, m->data.data() + m->pos, static_cast<std::size_t>(n));
+  m->pos += n;
+  return n;
+}
+sf_count_t mem_write(const void* ptr, sf_count_t count, void* user) {
+  auto* m = static_cast<MemoryFile*>(user);
+  if (count <= 0) return 0;
+  const auto end = static_cast<std::size_t>(m->pos + count);
+  if (end > m->data.size()) m->data.resize(end);
+  std::memcpy(m->data.data() + m->pos, ptr, static_cast<std::size_t>(count));
+  m->pos += count;
+  return count;
+}
+sf_count_t mem_tell(void* user) { return static_cast<MemoryFile*>(user)->pos; }
+
+SF_VIRTUAL_IO memory_io() { return SF_VIRTUAL_IO{mem_length, mem_seek, mem_read, mem_write, mem_tell}; }
+
+// Reads every frame in chunks, so a lying header (10^9 frames) never drives an allocation.
+AudioClip read_all(SNDFILE* file, const SF_INFO& info, const std::string& origin) {
+  if (info.channels <= 0 || info.channels > kMaxChannels)
+    throw AudioError(origin + ": unsupported channel count " + std::to_string(info.channels));
+  if (info.samplerate <= 0 || info.samplerate > kMaxSampleRate)
+    throw AudioError(origin + ": unsupported sample rate " + std::to_string(info.samplerate));
+  const auto n_ch = static_cast<std::size_t>(info.channels);
+  AudioClip clip;
+  clip.sample_rate = info.samplerate;
+  clip.channels.assign(n_ch, {});
+  // Float reads of integer files are scaled to [-1, 1]; float files are clipped below.
+  sf_command(file, SFC_SET_NORM_FLOAT, nullptr, SF_TRUE);
+  constexpr sf_count_t kChunkFrames = 16384;
+  std::vector<float> chunk(static_cast<std::size_t>(kChunkFrames) * n_ch);
+  std::size_t total = 0;
+  for (;;) {
+    const sf_count_t got = sf_readf_float(file, chunk.data(), kChunkFrames);
+    if (got < 0) throw AudioError(origin + ": read failed: " + sf_strerror(file));
+    if (got == 0) break;
+    total += static_cast<std::size_t>(got) * n_ch;
+    if (total > kMaxTotalSamples)
+      throw AudioError(origin + ": audio too long (more than " + std::to_string(kMaxTotalSamples) + " samples)");
+    for (std::size_t c = 0; c < n_ch; ++c) {
+      auto& ch = clip.channels[c];
+      for (sf_count_t i = 0; i < got; ++i) {
+        float v = chunk[static_cast<std::size_t>(i) * n_ch + c];
+        if (!std::isfinite(v)) throw AudioError(origin + ": non-finite sample value");
+        ch.push_back(std::clamp(v, -1.0f, 1.0f));
+      }
+    }
+    if (got < kChunkFrames) break;
+  }
+  if (sf_error(file) != SF_ERR_NO_ERROR && total == 0)
+    throw AudioError(origin + ": decode error: " + sf_strerror(file));
+  if (clip.frames() == 0) throw AudioError(origin + ": file contains no audio frames");
+  return clip;
+}
+
+int subtype_for(SampleFormat format) {
+  switch (format) {
+    case SampleFormat::pcm16: return SF_FORMAT_PCM_16;
+    case SampleFormat::pcm24: return SF_FORMAT_PCM_24;
+    case SampleFormat::float32: return SF_FORMAT_FLOAT;
+  }
+  return SF_FORMAT_PCM_16;
+}
+
+void write_frames(SNDFILE* file, const AudioClip& clip, const std::string& origin) {
+  const std::size_t n_ch = clip.channel_count();
+  constexpr std::size_t kChunk = 16384;
+  std::vector<float> interleaved(kChunk * n_ch);
+  for (std::size_t start = 0; start < clip.frames(); start += kChunk) {
+    const std::size_t n = std::min(kChunk, clip.frames() - start);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t c = 0; c < n_ch; ++c) {
+        const float v = clip.channels[c][start + i];
+        interleaved[i * n_ch + c] = std::isfinite(v) ? std::clamp(v, -1.0f, 1.0f) : 0.0f;
+      }
+    if (sf_writef_float(file, interleaved.data(), static_cast<sf_count_t>(n)) != static_cast<sf_count_t>(n))
+      throw AudioError(origin + ": write failed: " + sf_strerror(file));
+  }
+}
+
+void check_writable(const AudioClip& clip, const std::string& origin) {
+  check_clip(clip, origin);
+  if (clip.channel_count() > static_cast<std::size_t>(kMaxChannels))
+    throw AudioError(origin + ": too many channels");
+  if (clip.sample_rate > kMaxSampleRate) throw AudioError(origin + ": sample rate too high");
+}
+
+SF_INFO info_for(const AudioClip& clip, int format) {
+  SF_INFO info{};
+  info.samplerate = clip.sample_rate;
+  info.channels = static_cast<int>(clip.channel_count());
+  info.format = format;
+  return info;
+}
+
+}  // namespace
+
+AudioClip read_audio(const std::filesystem::path& path) {
+  const std::string origin = path.string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw AudioError(origin + ": no such audio file");
+  if (std::filesystem::file_size(path, ec) == 0) throw AudioError(origin + ": file is empty");
+  SF_INFO info{};
+  SndfilePtr file(sf_open(path.c_str(), SFM_READ, &info));
+  if (!file) throw AudioError(origin + ": cannot decode audio: " + sf_strerror(nullptr));
+  return read_all(file.get(), info, origin);
+}
+
+AudioClip decode_audio(const std::string& bytes) {
+  const std::string origin = "audio buffer";
+  if (bytes.empty()) throw AudioError(origin + ": empty");
+  MemoryFile mem{bytes, 0};
+  SF_VIRTUAL_IO io = memory_io();
+  SF_INFO info{};
+  SndfilePtr file(sf_open_virtual(&io, SFM_READ, &info, &mem));
+  if (!file) throw AudioError(origin + ": cannot decode audio: " + sf_strerror(nullptr));
+  return read_all(file.get(), info, origin);
+}
+
+void write_wav(const std::filesystem::path& path, const AudioClip& clip, SampleFormat format) {
+  const std::string origin = path.string();
+  check_writable(clip, origin);
+  SF_INFO info = info_for(clip, SF_FORMAT_WAV | subtype_for(format));
+  SndfilePtr file(sf_open(path.c_str(), SFM_WRITE, &info));
+  if (!file) throw AudioError(origin + ": cannot open for writing: " + sf_strerror(nullptr));
+  write_frames(file.get(), clip, origin);
+}
+
+void write_audio(const std::filesystem::path& path, const AudioClip& clip) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  int format = 0;
+  if (ext == ".wav") format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
+  else if (ext == ".flac") format = SF_FORMAT_FLAC | SF_FORMAT_PCM_16;
+  else if (ext == ".ogg") format = SF_FORMAT_OGG | SF_FORMAT_VORBIS;
+  else throw AudioError(path.string() + ": unknown audio extension '" + ext + "' (use .wav, .flac or .ogg)");
+  const std::string origin = path.string();
+  check_writable(clip, origin);
+  SF_INFO info = info_for(clip, format);
+  if (!sf_format_check(&info)) throw AudioError(origin + ": format not supported for this clip (rate/channels)");
+  SndfilePtr file(sf_open(path.c_str(), SFM_WRITE, &info));
+  if (!file) throw AudioError(origin + ": cannot open for writing: " + sf_strerror(nullptr));
+  write_frames(file.get(), clip, origin);
+}
+
+std::string encode_wav(const AudioClip& clip, SampleFormat format) {
+  const std::string origin = "wav encoder";
+  check_writable(clip, origin);
+  MemoryFile mem;
+  SF_VIRTUAL_IO io = memory_io();
+  SF_INFO info = info_for(clip, SF_FORMAT_WAV | subtype_for(format));
+  {
+    SndfilePtr file(sf_open_virtual(&io, SFM_WRITE, &info, &mem));
+    if (!file) throw AudioError(origin + ": " + sf_strerror(nullptr));
+    write_frames(file.get(), clip, origin);
+  }  // closing finalises the header
+  return mem.data;
+}
+
+AudioClip resample(const AudioClip& clip, int target_rate) {
+  check_clip(clip, "resample");
+  if (target_rate <= 0 || target_rate > kMaxSampleRate)
+    throw AudioError("resample: bad target rate " + std::to_string(target_rate));
+  if (target_rate == clip.sample_rate) return clip;
+  const double ratio = static_cast<double>(target_rate) / clip.sample_rate;
+  if (src_is_valid_ratio(ratio) == 0)
+    throw AudioError("resample: ratio " + std::to_string(ratio) + " outside libsamplerate's 1/256..256");
+  const auto out_frames = static_cast<std::size_t>(std::llround(static_cast<double>(clip.frames()) * ratio));
+  if (out_frames * clip.channel_count() > kMaxTotalSamples) throw AudioError("resample: result too long");
+  AudioClip out;
+  out.sample_rate = target_rate;
+  for (const auto& ch : clip.channels) {
+    // Zero tail so the converter flushes its filter delay and the output has the full length.
+    std::vector<float> input(ch);
+    input.resize(ch.size() + static_cast<std::size_t>(std::ceil(64.0 / std::min(1.0, ratio))) + 64, 0.0f);
+    std::vector<float> output(static_cast<std::size_t>(std::ceil(static_cast<double>(input.size()) * ratio)) + 16);
+    SRC_DATA data{};
+    data.data_in = input.data();
+    data.input_frames = static_cast<long>(input.size());
+    data.data_out = output.data();
+    data.output_frames = static_cast<long>(output.size());
+    data.src_ratio = ratio;
+    data.end_of_input = 1;
+    const int err = src_simple(&data, SRC_SINC_MEDIUM_QUALITY, 1);
+    if (err != 0) throw AudioError(std::string("resample: ") + src_strerror(err));
+    output.resize(std::min(out_frames, static_cast<std::size_t>(data.output_frames_gen)));
+    output.resize(out_frames, 0.0f);
+    for (auto& v : output) v = std::clamp(v, -1.0f, 1.0f);
+    out.channels.push_back(std::move(output));
+  }
+  return out;
+}
+
+AudioClip read_audio_resampled(const std::filesystem::path& path, int rate, bool mono) {
+  AudioClip clip = read_audio(path);
+  if (mono && clip.channel_count() > 1) {
+    AudioClip m;
+    m.sample_rate = clip.sample_rate;
+    m.channels.push_back(clip.mono());
+    clip = std::move(m);
+  }
+  return resample(clip, rate);
+}
+
+}  // namespace startle::audio
