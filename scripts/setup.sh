@@ -15,6 +15,8 @@ APT_PACKAGES=(
   libgtest-dev libbenchmark-dev
   espeak-ng ffmpeg chromium darknet
   python3 python3-onnx python3-numpy
+  # real recorded sounds for the default scenarios (read in place; see config/scenarios/*.json)
+  scorched3d-data minetest-data frozen-bubble-data tuxpaint-plugins-default
 )
 # Node.js: Debian's nodejs/npm only when no node is present (some machines ship a newer one).
 if ! command -v node >/dev/null 2>&1; then APT_PACKAGES+=(nodejs npm); fi

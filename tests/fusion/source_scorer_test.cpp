@@ -36,7 +36,9 @@ TEST(SourceScorer, Eq2OverEveryValidPair) {
   double share = 0;
   for (std::size_t i = 0; i < r.pairs.size(); ++i) {
     share += r.pairs[i].share;
-    if (i) EXPECT_GE(r.pairs[i - 1].score, r.pairs[i].score);
+    if (i) {
+      EXPECT_GE(r.pairs[i - 1].score, r.pairs[i].score);
+    }
   }
   EXPECT_NEAR(share, 1.0, 1e-12);
   EXPECT_NEAR(find(r, "dog_bark", "dog")->share, 0.567 / 0.849, 1e-12);
