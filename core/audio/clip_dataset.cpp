@@ -1,0 +1,48 @@
+#include "core/audio/clip_dataset.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/audio/audio_error.hpp"
+
+namespace startle::audio {
+
+std::vector<DatasetClip> list_dataset_clips(const std::filesystem::path& dir_in, bool background) {
+  namespace fs = std::filesystem;
+  fs::path dir = dir_in;
+  std::error_code ec;
+  if (fs::is_directory(dir / "sounds", ec)) dir /= "sounds";
+  if (!fs::is_directory(dir, ec)) throw AudioError(dir.string() + ": not a directory");
+  std::vector<DatasetClip> out;
+  for (const auto& class_dir : fs::directory_iterator(dir, ec)) {
+    if (!class_dir.is_directory()) continue;
+    const std::string label = class_dir.path().filename().string();
+    if ((label == "_background") != background) continue;
+    for (const auto& f : fs::directory_iterator(class_dir.path(), ec)) {
+      std::string ext = f.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      if (f.is_regular_file() && (ext == ".flac" || ext == ".wav" || ext == ".ogg")) out.push_back({f.path(), label});
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const DatasetClip& a, const DatasetClip& b) { return a.path < b.path; });
+  if (out.empty()) throw AudioError(dir.string() + ": no " + (background ? "background" : "labelled") + " audio clips found");
+  return out;
+}
+
+std::size_t main_onset_sample(const std::vector<float>& mono, int sample_rate, double below_peak_db) {
+  if (mono.empty() || sample_rate <= 0) throw AudioError("main_onset_sample: empty signal");
+  const auto frame = static_cast<std::size_t>(std::max(1, sample_rate / 200));
+  std::vector<double> level;
+  for (std::size_t s = 0; s < mono.size(); s += frame) {
+    double p = 0;
+    const std::size_t e = std::min(mono.size(), s + frame);
+    for (std::size_t i = s; i < e; ++i) p += double(mono[i]) * mono[i];
+    level.push_back(10 * std::log10(p / static_cast<double>(e - s) + 1e-20));
+  }
+  const double peak = *std::max_element(level.begin(), level.end());
+  for (std::size_t i = 0; i < level.size(); ++i)
+    if (level[i] >= peak - below_peak_db) return i * frame;
+  return 0;
+}
+
+}  // namespace startle::audio

@@ -1,0 +1,23 @@
+// Lists the labelled clips of a sound dataset folder (../shared/data/sounds layout: one
+// sub-folder per class, `_background/` for non-events) for the evaluations.
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace startle::audio {
+
+struct DatasetClip {
+  std::filesystem::path path;
+  std::string label;  // the sub-folder name
+};
+
+// `dir` may be the sounds folder itself or a data root containing `sounds/`. Sorted by path.
+// Throws AudioError if the folder does not exist or holds no audio files.
+std::vector<DatasetClip> list_dataset_clips(const std::filesystem::path& dir, bool background);
+
+// Index of the first sample where the signal's 5 ms frame level comes within `below_peak_db`
+// of its loudest 5 ms frame: where the (main) sound starts, for clips without onset labels.
+std::size_t main_onset_sample(const std::vector<float>& mono, int sample_rate, double below_peak_db = 20.0);
+
+}  // namespace startle::audio

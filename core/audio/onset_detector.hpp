@@ -1,0 +1,62 @@
+// "Loud AND sudden" onset detection on a mono stream: short-frame level in dBFS against an
+// adaptive noise floor (a low percentile of the last seconds, frozen during events); a trigger
+// needs an absolute level AND a rise of ≥ rise_db within rise_window_s. The onset time is then
+// refined to the sample on a 1 ms envelope.
+#pragma once
+#include <cstddef>
+#include <deque>
+#include <vector>
+
+namespace startle::audio {
+
+struct OnsetConfig {
+  int sample_rate = 16000;
+  double frame_s = 0.005;
+  double threshold_dbfs = -40;  // absolute level the frame must reach
+  double rise_db = 10;          // above the floor and above the quietest frame of the rise window
+  double rise_window_s = 0.05;  // "within ≤ Y ms"
+  double refractory_s = 2.0;    // no new trigger (and floor frozen) this long after one
+  double floor_window_s = 3.0;  // history of the adaptive floor
+  double floor_percentile = 0.3;
+};
+
+// NAOqi-like sensitivity 0..1 (1 = most sensitive) mapped onto threshold and rise:
+// threshold_dbfs = −20 − 40·s, rise_db = 16 − 12·s (s = 0.5: −40 dBFS and 10 dB).
+OnsetConfig apply_sensitivity(OnsetConfig config, double sensitivity);
+
+struct Onset {
+  std::size_t sample = 0;  // index since the first sample pushed
+  double level_dbfs = 0;   // level of the triggering frame
+  double floor_dbfs = 0;   // noise floor at the time
+};
+
+class OnsetDetector {
+ public:
+  explicit OnsetDetector(const OnsetConfig& config);
+
+  // Consecutive samples of the stream; returns the onsets whose trigger frame completed.
+  std::vector<Onset> push(const float* samples, std::size_t count);
+  std::vector<Onset> push(const std::vector<float>& samples) { return push(samples.data(), samples.size()); }
+
+  void set_config(const OnsetConfig& config);  // keeps the floor history
+  const OnsetConfig& config() const { return config_; }
+  double noise_floor_dbfs() const;
+  std::size_t samples_seen() const { return seen_; }
+  void reset();
+
+ private:
+  void process_frame();
+
+  OnsetConfig config_;
+  std::size_t frame_len_ = 80;
+  std::size_t seen_ = 0;
+  std::vector<float> partial_;
+  std::deque<float> recent_;          // last samples, for the sample-accurate refinement
+  std::deque<double> recent_levels_;  // rise window
+  std::deque<double> floor_levels_;   // floor history (not updated during events)
+  std::size_t refractory_until_ = 0;  // sample index
+  bool have_triggered_ = false;
+  std::vector<Onset> found_;
+};
+
+}  // namespace startle::audio

@@ -1,0 +1,147 @@
+#include "core/audio/sound_watcher.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace startle::audio {
+namespace {
+
+DoaConfig with_window(DoaConfig c, double window_s) {
+  c.window_s = window_s;
+  return c;
+}
+
+OnsetConfig onset_for(const WatcherConfig& c) {
+  OnsetConfig o = c.onset;
+  o.sample_rate = c.sample_rate;
+  return apply_sensitivity(o, c.sensitivity);
+}
+
+}  // namespace
+
+SoundWatcher::SoundWatcher(const WatcherConfig& config, const MicArray& mics)
+    : config_(config),
+      mics_(mics),
+      detector_(onset_for(config)),
+      early_doa_(mics, config.sample_rate, with_window(config.doa, config.doa_early_window_s)),
+      full_doa_(mics, config.sample_rate, config.doa) {
+  if (!(config.pre_roll_s >= 0.3 && config.pre_roll_s <= 10)) throw AudioError("watcher: pre_roll_s must be in [0.3, 10]");
+  if (!(config.post_onset_s >= 0.1 && config.post_onset_s <= 30)) throw AudioError("watcher: post_onset_s must be in [0.1, 30]");
+  if (!(config.doa_early_window_s >= 0.005 && config.doa_early_window_s <= config.post_onset_s))
+    throw AudioError("watcher: doa_early_window_s must be in [5 ms, post_onset_s]");
+  if (!(config.max_gap_s > 0)) throw AudioError("watcher: max_gap_s must be positive");
+  const double doa_back = config.doa.noise_window_s + config.doa.pre_onset_s + 0.05;
+  const double back = std::max(config.pre_roll_s, doa_back);
+  const double fwd = std::max({config.post_onset_s, config.doa.window_s, config.doa_early_window_s});
+  capacity_ = static_cast<std::size_t>((back + fwd + 0.5) * config.sample_rate);
+}
+
+void SoundWatcher::set_sensitivity(double s) {
+  WatcherConfig c = config_;
+  c.sensitivity = s;
+  detector_.set_config(onset_for(c));  // validates s
+  config_.sensitivity = s;
+}
+
+void SoundWatcher::reset() {
+  detector_.reset();
+  for (auto& r : ring_) r.clear();
+  ring_start_ = 0;
+  total_ = 0;
+  started_ = false;
+  pending_.clear();
+}
+
+AudioClip SoundWatcher::extract(std::size_t begin, std::size_t end) const {
+  begin = std::max(begin, ring_start_);
+  end = std::min(end, total_);
+  AudioClip c;
+  c.sample_rate = config_.sample_rate;
+  for (const auto& r : ring_) {
+    const auto b = r.begin() + static_cast<long>(begin - ring_start_);
+    const auto e = r.begin() + static_cast<long>(end - ring_start_);
+    c.channels.emplace_back(b, e);
+  }
+  return c;
+}
+
+std::vector<WatcherEvent> SoundWatcher::push(double block_start_time_s, const AudioClip& block) {
+  if (block.channel_count() != 4) throw AudioError("watcher: need 4-channel blocks, got " + std::to_string(block.channel_count()));
+  check_clip(block, "watcher block");
+  if (block.sample_rate != config_.sample_rate)
+    throw AudioError("watcher: block rate " + std::to_string(block.sample_rate) + " != " + std::to_string(config_.sample_rate));
+  if (!std::isfinite(block_start_time_s)) throw AudioError("watcher: non-finite block timestamp");
+  std::vector<WatcherEvent> events;
+  if (block.frames() == 0) return events;
+  if (started_) {
+    const double expected = time_of(total_);
+    if (std::abs(block_start_time_s - expected) > config_.max_gap_s) reset();  // dropped or reordered audio
+  }
+  if (!started_) {
+    started_ = true;
+    origin_time_s_ = block_start_time_s;
+  }
+  for (std::size_t m = 0; m < 4; ++m)
+    for (float v : block.channels[m]) ring_[m].push_back(std::isfinite(v) ? v : 0.0f);
+  const std::vector<float> mix = block.mono();
+  total_ += block.frames();
+  for (const Onset& o : detector_.push(mix)) pending_.push_back({o, false});
+
+  const auto early = static_cast<std::size_t>(config_.doa_early_window_s * config_.sample_rate);
+  const auto post = static_cast<std::size_t>(config_.post_onset_s * config_.sample_rate);
+  const auto pre = static_cast<std::size_t>(config_.pre_roll_s * config_.sample_rate);
+  const auto doa_back = static_cast<std::size_t>((config_.doa.noise_window_s + config_.doa.pre_onset_s + 0.05) * config_.sample_rate);
+  const auto full_win = static_cast<std::size_t>(config_.doa.window_s * config_.sample_rate);
+  for (auto& p : pending_) {
+    const std::size_t s0 = p.onset.sample;
+    if (!p.announced && total_ >= s0 + early) {
+      const std::size_t from = s0 > doa_back ? s0 - doa_back : 0;
+      const AudioClip span = extract(from, s0 + early);
+      LoudSound e;
+      e.t0_s = time_of(s0);
+      e.level_dbfs = p.onset.level_dbfs;
+      try {
+        const DoaResult d = early_doa_.estimate(span, s0 - std::max(from, ring_start_));
+        e.azimuth_deg = d.azimuth_deg;
+        e.elevation_deg = d.elevation_deg;
+        e.confidence = d.confidence;
+      } catch (const AudioError&) {
+        e.confidence = 0;  // too little audio to localise: still a loud sound
+      }
+      events.emplace_back(e);
+      p.announced = true;
+    }
+  }
+  while (!pending_.empty() && pending_.front().announced && total_ >= pending_.front().onset.sample + post) {
+    const std::size_t s0 = pending_.front().onset.sample;
+    const std::size_t begin = std::max(s0 > pre ? s0 - pre : 0, ring_start_);
+    CapturedClip c;
+    c.t0_s = time_of(s0);
+    c.clip_start_s = time_of(begin);
+    c.clip = extract(begin, s0 + post);
+    const std::size_t from = std::max(s0 > doa_back ? s0 - doa_back : 0, ring_start_);
+    try {
+      const DoaResult d = full_doa_.estimate(extract(from, s0 + full_win), s0 - from);
+      c.azimuth_deg = d.azimuth_deg;
+      c.elevation_deg = d.elevation_deg;
+      c.confidence = d.confidence;
+    } catch (const AudioError&) {
+      c.confidence = 0;
+    }
+    events.emplace_back(std::move(c));
+    pending_.pop_front();
+  }
+  // Keep only what a pending event or the next pre-roll can still need.
+  const std::size_t keep = capacity_;
+  std::size_t drop_to = total_ > keep ? total_ - keep : 0;
+  if (!pending_.empty()) drop_to = std::min(drop_to, pending_.front().onset.sample > std::max(pre, doa_back) ? pending_.front().onset.sample - std::max(pre, doa_back) : 0);
+  if (drop_to > ring_start_) {
+    const std::size_t n = drop_to - ring_start_;
+    for (auto& r : ring_) r.erase(r.begin(), r.begin() + static_cast<long>(n));
+    ring_start_ = drop_to;
+  }
+  return events;
+}
+
+}  // namespace startle::audio

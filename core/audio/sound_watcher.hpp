@@ -1,0 +1,86 @@
+// Watches the robot's 4-channel microphone stream: a ring buffer with pre-roll, the onset
+// detector on the mono mix and the DOA. Emits LoudSound as soon as an onset is detected and
+// localised (on a short early window) and, once ≥ post_onset_s has arrived, the CapturedClip
+// (pre-roll + sound) for the classifier, with a DOA refined on the full window.
+#pragma once
+#include <cstddef>
+#include <deque>
+#include <optional>
+#include <variant>
+#include <vector>
+
+#include "core/audio/audio_clip.hpp"
+#include "core/audio/doa.hpp"
+#include "core/audio/mic_array.hpp"
+#include "core/audio/onset_detector.hpp"
+
+namespace startle::audio {
+
+struct WatcherConfig {
+  int sample_rate = 16000;
+  double pre_roll_s = 1.0;           // clip starts this long before the onset
+  double post_onset_s = 2.5;         // and ends this long after it (≥ 2 s)
+  double doa_early_window_s = 0.015; // LoudSound localises on this much audio after the onset
+  double sensitivity = 0.5;          // 0..1, applied onto `onset` (see apply_sensitivity)
+  double max_gap_s = 0.05;           // larger timestamp jumps restart the stream
+  OnsetConfig onset;                 // threshold/rise are overwritten by `sensitivity`
+  DoaConfig doa;                     // window_s: the refined DOA of CapturedClip
+};
+
+struct LoudSound {
+  double t0_s = 0;  // onset time (stream clock, sample-accurate)
+  double azimuth_deg = 0;
+  double elevation_deg = 0;
+  double confidence = 0;
+  double level_dbfs = 0;
+};
+
+struct CapturedClip {
+  double t0_s = 0;
+  double clip_start_s = 0;
+  AudioClip clip;  // 4-ch, from pre-roll to post_onset_s after the onset
+  // Refined direction from the full DOA window (an addition to the shared contract).
+  double azimuth_deg = 0;
+  double elevation_deg = 0;
+  double confidence = 0;
+};
+
+using WatcherEvent = std::variant<LoudSound, CapturedClip>;
+
+class SoundWatcher {
+ public:
+  SoundWatcher(const WatcherConfig& config, const MicArray& mics);
+
+  // `block`: 4 channels (front, rear, left, right) at config.sample_rate, any length.
+  // Throws AudioError on a wrong channel count/rate or unequal channels.
+  std::vector<WatcherEvent> push(double block_start_time_s, const AudioClip& block);
+
+  void set_sensitivity(double sensitivity);  // 0..1
+  double sensitivity() const { return config_.sensitivity; }
+  double noise_floor_dbfs() const { return detector_.noise_floor_dbfs(); }
+  const WatcherConfig& config() const { return config_; }
+  void reset();
+
+ private:
+  struct Pending {
+    Onset onset;
+    bool announced = false;
+  };
+  double time_of(std::size_t sample) const { return origin_time_s_ + static_cast<double>(sample) / config_.sample_rate; }
+  AudioClip extract(std::size_t begin, std::size_t end) const;  // absolute sample indices
+
+  WatcherConfig config_;
+  MicArray mics_;
+  OnsetDetector detector_;
+  Doa early_doa_;
+  Doa full_doa_;
+  std::array<std::deque<float>, 4> ring_;
+  std::size_t ring_start_ = 0;  // absolute index of ring_[*].front()
+  std::size_t capacity_ = 0;
+  std::size_t total_ = 0;       // samples received since the (re)start
+  bool started_ = false;
+  double origin_time_s_ = 0;
+  std::deque<Pending> pending_;
+};
+
+}  // namespace startle::audio
