@@ -26,7 +26,7 @@ double to_db(double power) { return 10.0 * std::log10(power + 1e-20); }
 
 OnsetConfig apply_sensitivity(OnsetConfig c, double s) {
   if (!(s >= 0 && s <= 1)) throw AudioError("sensitivity must be in [0, 1], got " + std::to_string(s));
-  c.threshold_dbfs = -20.0 - 40.0 * s;
+  c.threshold_dbfs = -25.0 - 40.0 * s;
   c.rise_db = 16.0 - 12.0 * s;
   return c;
 }

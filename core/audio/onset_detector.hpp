@@ -12,7 +12,7 @@ namespace startle::audio {
 struct OnsetConfig {
   int sample_rate = 16000;
   double frame_s = 0.005;
-  double threshold_dbfs = -40;  // absolute level the frame must reach
+  double threshold_dbfs = -45;  // absolute level the frame must reach
   double rise_db = 10;          // above the floor and above the quietest frame of the rise window
   double rise_window_s = 0.05;  // "within ≤ Y ms"
   double refractory_s = 2.0;    // no new trigger (and floor frozen) this long after one
@@ -21,7 +21,9 @@ struct OnsetConfig {
 };
 
 // NAOqi-like sensitivity 0..1 (1 = most sensitive) mapped onto threshold and rise:
-// threshold_dbfs = −20 − 40·s, rise_db = 16 − 12·s (s = 0.5: −40 dBFS and 10 dB).
+// threshold_dbfs = −25 − 40·s, rise_db = 16 − 12·s (s = 0.5: −45 dBFS and 10 dB).
+// −45 dBFS is ≈ 75 dB SPL for a typical MEMS mic (−26 dBFS at 94 dB SPL; NAO's own
+// sensitivity is not documented in nao.md), so ordinary speech-level background stays below it.
 OnsetConfig apply_sensitivity(OnsetConfig config, double sensitivity);
 
 struct Onset {

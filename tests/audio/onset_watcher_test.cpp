@@ -1,0 +1,212 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "core/audio/audio_settings.hpp"
+#include "core/audio/mic_array_simulator.hpp"
+#include "core/audio/noise_suppressor.hpp"
+#include "core/audio/onset_detector.hpp"
+#include "core/audio/sound_watcher.hpp"
+
+using namespace startle::audio;
+
+namespace {
+
+std::vector<float> noise(std::size_t n, float rms, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> d(0.0f, rms);
+  std::vector<float> v(n);
+  for (auto& x : v) x = d(rng);
+  return v;
+}
+
+float db_to_amp(double db) { return static_cast<float>(std::pow(10.0, db / 20.0)); }
+
+// Background at −60 dBFS with a loud noise burst (−25 dBFS) starting at `onset`.
+std::vector<float> scene(std::size_t n, std::size_t onset, unsigned seed) {
+  auto v = noise(n, db_to_amp(-60), seed);
+  const auto b = noise(n - onset, db_to_amp(-25), seed + 1);
+  for (std::size_t i = onset; i < n; ++i) v[i] += b[i - onset];
+  return v;
+}
+
+}  // namespace
+
+TEST(OnsetDetector, SampleAccurateOnsetAnyBlockSize) {
+  const std::size_t onset = 48000 + 37;
+  const auto s = scene(64000, onset, 1);
+  for (std::size_t block : {1u, 37u, 160u, 2720u, 64000u}) {
+    OnsetDetector d(OnsetConfig{});
+    std::vector<Onset> found;
+    for (std::size_t i = 0; i < s.size(); i += block) {
+      auto f = d.push(s.data() + i, std::min(block, s.size() - i));
+      found.insert(found.end(), f.begin(), f.end());
+    }
+    ASSERT_EQ(found.size(), 1u) << "block " << block;
+    EXPECT_NEAR(static_cast<double>(found[0].sample), static_cast<double>(onset), 16) << "block " << block;  // ≤ 1 ms
+    EXPECT_NEAR(found[0].floor_dbfs, -61, 3);
+    EXPECT_GT(found[0].level_dbfs, -30);
+  }
+}
+
+TEST(OnsetDetector, NeedsLoudAndSudden) {
+  // Loud but slow: a 2 s linear fade-in to −20 dBFS never rises 10 dB within 50 ms... except
+  // at its very start, where it is still far below the absolute threshold.
+  std::vector<float> slow = noise(80000, db_to_amp(-60), 3);
+  const auto loud = noise(80000, db_to_amp(-20), 4);
+  for (std::size_t i = 16000; i < slow.size(); ++i) slow[i] += loud[i] * std::min(1.0f, static_cast<float>(i - 16000) / 32000.0f);
+  OnsetDetector d(OnsetConfig{});
+  EXPECT_TRUE(d.push(slow).empty());
+  // Sudden but quiet: a burst to −50 dBFS over a −70 dBFS floor is below the −45 dBFS threshold.
+  auto quiet = noise(48000, db_to_amp(-70), 5);
+  const auto q = noise(16000, db_to_amp(-50), 6);
+  for (std::size_t i = 0; i < q.size(); ++i) quiet[32000 + i] += q[i];
+  OnsetDetector d2(OnsetConfig{});
+  EXPECT_TRUE(d2.push(quiet).empty());
+  // The same with high sensitivity (threshold −65 dBFS) triggers.
+  OnsetDetector d3(apply_sensitivity(OnsetConfig{}, 1.0));
+  EXPECT_EQ(d3.push(quiet).size(), 1u);
+}
+
+TEST(OnsetDetector, RefractoryAndBadConfig) {
+  auto s = scene(96000, 32000, 7);
+  // A second burst 1 s later (inside the 2 s refractory time) is ignored; 2.5 s later it is not.
+  auto t = noise(96000 + 40000, db_to_amp(-60), 8);
+  for (std::size_t i = 0; i < 8000; ++i) t[32000 + i] += db_to_amp(-20) * std::sin(0.3f * i);
+  for (std::size_t i = 0; i < 8000; ++i) t[48000 + i] += db_to_amp(-20) * std::sin(0.3f * i);
+  for (std::size_t i = 0; i < 8000; ++i) t[32000 + 40000 + i] += db_to_amp(-20) * std::sin(0.3f * i);
+  OnsetDetector d(OnsetConfig{});
+  EXPECT_EQ(d.push(t).size(), 2u);
+  OnsetConfig bad;
+  bad.frame_s = 0;
+  EXPECT_THROW(OnsetDetector{bad}, AudioError);
+  bad = {};
+  bad.threshold_dbfs = 5;
+  EXPECT_THROW(OnsetDetector{bad}, AudioError);
+  EXPECT_THROW(apply_sensitivity(OnsetConfig{}, 1.5), AudioError);
+  EXPECT_THROW(d.push(nullptr, 10), AudioError);
+  // NaN samples are treated as silence, not propagated.
+  std::vector<float> nan(1000, std::nanf(""));
+  EXPECT_NO_THROW(d.push(nan));
+}
+
+TEST(SoundWatcher, LoudSoundThenCapturedClip) {
+  const MicArray mics = MicArray::nao_default();
+  WatcherConfig cfg;
+  SoundWatcher w(cfg, mics);
+  const std::size_t onset = 40000;
+  auto mono = noise(16000 * 6, db_to_amp(-25), 11);
+  for (std::size_t i = 0; i < onset; ++i) mono[i] = 0.0f;
+  RenderOptions r;
+  r.azimuth_deg = 70;
+  r.noise_dbfs = -60;
+  const AudioClip four = render_from_direction(mono, 16000, mics, r);
+  std::vector<LoudSound> loud;
+  std::vector<CapturedClip> clips;
+  std::size_t loud_block_end = 0;
+  const double t_start = 100.0;
+  for (std::size_t s = 0; s < four.frames(); s += 160) {
+    AudioClip block;
+    block.sample_rate = 16000;
+    for (const auto& ch : four.channels) block.channels.emplace_back(ch.begin() + static_cast<long>(s), ch.begin() + static_cast<long>(std::min(s + 160, four.frames())));
+    for (auto& e : w.push(t_start + s / 16000.0, block)) {
+      if (auto* l = std::get_if<LoudSound>(&e)) loud.push_back(*l), loud_block_end = s + 160;
+      if (auto* c = std::get_if<CapturedClip>(&e)) clips.push_back(std::move(*c));
+    }
+  }
+  ASSERT_EQ(loud.size(), 1u);
+  EXPECT_NEAR(loud[0].t0_s, t_start + onset / 16000.0, 0.002);
+  EXPECT_LT(azimuth_error_deg(loud[0].azimuth_deg, 70), 10.0);
+  EXPECT_GT(loud[0].level_dbfs, -35);
+  // Announced within 30 ms of the onset (data time, 10 ms blocks).
+  EXPECT_LE(static_cast<double>(loud_block_end) - onset, 0.03 * 16000);
+  ASSERT_EQ(clips.size(), 1u);
+  const CapturedClip& c = clips[0];
+  EXPECT_EQ(c.clip.channel_count(), 4u);
+  EXPECT_NEAR(c.t0_s - c.clip_start_s, cfg.pre_roll_s, 1e-9);
+  EXPECT_NEAR(c.clip.duration_s(), cfg.pre_roll_s + cfg.post_onset_s, 1e-3);
+  EXPECT_LT(azimuth_error_deg(c.azimuth_deg, 70), 5.0);
+  // The clip is the stream itself: its first sample is the stream sample at clip_start_s.
+  const auto first = static_cast<std::size_t>(std::lround((c.clip_start_s - t_start) * 16000));
+  EXPECT_EQ(c.clip.channels[2][0], four.channels[2][first]);
+}
+
+TEST(SoundWatcher, BadBlocksAndGaps) {
+  SoundWatcher w(WatcherConfig{}, MicArray::nao_default());
+  AudioClip two;
+  two.channels.assign(2, std::vector<float>(160, 0.0f));
+  EXPECT_THROW(w.push(0.0, two), AudioError);
+  AudioClip four;
+  four.channels.assign(4, std::vector<float>(160, 0.0f));
+  four.sample_rate = 48000;
+  EXPECT_THROW(w.push(0.0, four), AudioError);
+  four.sample_rate = 16000;
+  four.channels[3].pop_back();
+  EXPECT_THROW(w.push(0.0, four), AudioError);
+  four.channels[3].push_back(0.0f);
+  EXPECT_THROW(w.push(std::nan(""), four), AudioError);
+  EXPECT_NO_THROW(w.push(0.0, four));
+  EXPECT_NO_THROW(w.push(5.0, four));  // a gap restarts the stream instead of misaligning it
+  EXPECT_THROW(w.set_sensitivity(2.0), AudioError);
+  w.set_sensitivity(0.8);
+  EXPECT_DOUBLE_EQ(w.sensitivity(), 0.8);
+  WatcherConfig bad;
+  bad.post_onset_s = 0;
+  EXPECT_THROW(SoundWatcher(bad, MicArray::nao_default()), AudioError);
+}
+
+TEST(NoiseSuppressor, RemovesStationaryNoiseKeepsTone) {
+  const auto fan = generate_fan_noise(48000, 16000, 4);
+  std::vector<float> noise_only(fan.begin(), fan.begin() + 16000);
+  for (auto& v : noise_only) v *= 0.01f;
+  std::vector<float> mix(32000);
+  for (std::size_t i = 0; i < mix.size(); ++i)
+    mix[i] = 0.01f * fan[16000 + i] + 0.1f * static_cast<float>(std::sin(2 * std::numbers::pi * 1000 * i / 16000.0));
+  NoiseSuppressor ns(16000);
+  EXPECT_FALSE(ns.has_profile());
+  EXPECT_THROW(ns.suppress(mix), AudioError);
+  ns.learn(noise_only);
+  const auto out = ns.suppress(mix);
+  ASSERT_EQ(out.size(), mix.size());
+  // Tone level kept (project on the tone), residual noise strongly reduced.
+  double tone_in = 0, tone_out = 0, resid = 0, noise_in = 0;
+  for (std::size_t i = 1000; i < 31000; ++i) {
+    const double t = std::sin(2 * std::numbers::pi * 1000 * i / 16000.0);
+    tone_in += mix[i] * t;
+    tone_out += out[i] * t;
+  }
+  const double a = tone_out / tone_in;
+  for (std::size_t i = 1000; i < 31000; ++i) {
+    const double t = 0.1 * std::sin(2 * std::numbers::pi * 1000 * i / 16000.0);
+    resid += (out[i] - a * t) * (out[i] - a * t);
+    noise_in += (mix[i] - t) * (mix[i] - t);
+  }
+  EXPECT_NEAR(a, 1.0, 0.1);
+  EXPECT_LT(10 * std::log10(resid / noise_in), -8.0);
+  // Noise alone comes out ≥ 10 dB quieter.
+  const auto quiet = ns.suppress(std::vector<float>(noise_only.begin(), noise_only.begin() + 8000));
+  EXPECT_LT(rms_dbfs(quiet), rms_dbfs(std::vector<float>(noise_only.begin(), noise_only.begin() + 8000)) - 10);
+  EXPECT_THROW(ns.learn(std::vector<float>(100, 0.0f)), AudioError);
+  std::vector<float> bad(1000, 0.0f);
+  bad[3] = std::nanf("");
+  EXPECT_THROW(ns.suppress(bad), AudioError);
+  EXPECT_TRUE(ns.suppress({}).empty());
+  SuppressorConfig sc;
+  sc.n_fft = 7;
+  EXPECT_THROW(NoiseSuppressor(16000, sc), AudioError);
+}
+
+TEST(AudioSettings, FromJson) {
+  nlohmann::json j = {{"sensitivity", 0.7}, {"mic_positions", {{"front", {0.05, 0.0, 0.07}}}}, {"doa", {{"window_s", 0.1}}}};
+  const AudioSettings s = audio_settings_from_json(j);
+  EXPECT_DOUBLE_EQ(s.watcher.sensitivity, 0.7);
+  EXPECT_DOUBLE_EQ(s.mics.positions[kMicFront].x(), 0.05);
+  EXPECT_DOUBLE_EQ(s.mics.positions[kMicRear].x(), -0.046);
+  EXPECT_DOUBLE_EQ(s.watcher.doa.window_s, 0.1);
+  EXPECT_THROW(audio_settings_from_json({{"sensitivity", "high"}}), AudioError);
+  EXPECT_THROW(audio_settings_from_json({{"mic_positions", {{"left", {1, 2}}}}}), AudioError);
+  EXPECT_THROW(audio_settings_from_json({{"post_onset_s", -1}}), AudioError);
+  EXPECT_THROW(audio_settings_from_json(nlohmann::json::array()), AudioError);
+}
