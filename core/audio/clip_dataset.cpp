@@ -46,3 +46,29 @@ std::size_t main_onset_sample(const std::vector<float>& mono, int sample_rate, d
 }
 
 }  // namespace startle::audio
+
+namespace startle::audio {
+
+std::size_t loud_onset_sample(const std::vector<float>& x, int rate, double background_dbfs, double loud_db) {
+  if (x.empty() || rate <= 0) throw AudioError("loud_onset_sample: empty signal");
+  const double floor_power = std::pow(10.0, background_dbfs / 10.0);
+  const auto frame = static_cast<std::size_t>(std::max(1, rate / 200));
+  const auto half = static_cast<long>(std::max(1, rate / 2000));
+  std::vector<double> cum(x.size() + 1, 0.0);
+  for (std::size_t i = 0; i < x.size(); ++i) cum[i + 1] = cum[i] + double(x[i]) * x[i];
+  auto env = [&](long i) {
+    const long a = std::max(0L, i - half), b = std::min(static_cast<long>(x.size()), i + half + 1);
+    return (cum[static_cast<std::size_t>(b)] - cum[static_cast<std::size_t>(a)]) / static_cast<double>(b - a);
+  };
+  const double loud = floor_power * std::pow(10.0, loud_db / 10.0);
+  std::size_t f = 0;
+  for (; f + frame <= x.size(); f += frame)
+    if ((cum[f + frame] - cum[f]) / static_cast<double>(frame) >= loud) break;
+  if (f + frame > x.size()) return x.size();
+  auto t = static_cast<long>(f);
+  while (t + 1 < static_cast<long>(f + frame) && env(t) < loud) ++t;
+  while (t > 0 && env(t - 1) >= floor_power * std::pow(10.0, 0.5)) --t;
+  return static_cast<std::size_t>(t);
+}
+
+}  // namespace startle::audio

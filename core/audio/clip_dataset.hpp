@@ -21,3 +21,13 @@ std::vector<DatasetClip> list_dataset_clips(const std::filesystem::path& dir, bo
 std::size_t main_onset_sample(const std::vector<float>& mono, int sample_rate, double below_peak_db = 20.0);
 
 }  // namespace startle::audio
+
+namespace startle::audio {
+
+// Ground-truth onset of a clean (noise-free) sound that will sit on a background of
+// `background_dbfs` RMS: the first 5 ms frame at least `loud_db` above the background, then
+// back along the 1 ms power envelope to where the sound emerged 5 dB above the background.
+// Returns mono.size() if the sound never gets that loud.
+std::size_t loud_onset_sample(const std::vector<float>& mono, int sample_rate, double background_dbfs, double loud_db);
+
+}  // namespace startle::audio

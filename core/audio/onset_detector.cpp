@@ -95,7 +95,7 @@ void OnsetDetector::process_frame() {
 
   if (!in_refractory && loud && above_floor && sudden) {
     // Refine on a centred 1 ms power envelope: the onset is the start of the run of samples,
-    // ending at this frame's loudest point, that stays ≥ 6 dB above the floor.
+    // ending at this frame's loudest point, that stays ≥ 6 dB above the typical background.
     const std::vector<float> buf(recent_.begin(), recent_.end());
     const auto half = static_cast<long>(std::max(1, config_.sample_rate / 2000));
     std::vector<double> env(buf.size());
@@ -105,7 +105,15 @@ void OnsetDetector::process_frame() {
       const long a = std::max(0L, i - half), b = std::min(static_cast<long>(buf.size()), i + half + 1);
       env[static_cast<std::size_t>(i)] = (cum[static_cast<std::size_t>(b)] - cum[static_cast<std::size_t>(a)]) / static_cast<double>(b - a);
     }
-    const double thr = std::pow(10.0, (floor + 6.0) / 10.0);
+    // Against the median of the background (not the low percentile used for triggering), so
+    // ordinary background fluctuations do not extend the walk back.
+    std::vector<double> hist(floor_levels_.begin(), floor_levels_.end());
+    double typical = floor;
+    if (!hist.empty()) {
+      std::nth_element(hist.begin(), hist.begin() + static_cast<long>(hist.size() / 2), hist.end());
+      typical = std::max(floor, hist[hist.size() / 2]);
+    }
+    const double thr = std::pow(10.0, (typical + 6.0) / 10.0);
     const std::size_t frame_off = buf.size() - frame_len_;
     std::size_t peak = frame_off;
     for (std::size_t i = frame_off; i < buf.size(); ++i)

@@ -14,7 +14,7 @@ struct OnsetConfig {
   double frame_s = 0.005;
   double threshold_dbfs = -45;  // absolute level the frame must reach
   double rise_db = 10;          // above the floor and above the quietest frame of the rise window
-  double rise_window_s = 0.05;  // "within ≤ Y ms"
+  double rise_window_s = 0.15;  // "within ≤ Y ms"
   double refractory_s = 2.0;    // no new trigger (and floor frozen) this long after one
   double floor_window_s = 3.0;  // history of the adaptive floor
   double floor_percentile = 0.3;

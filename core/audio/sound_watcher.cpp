@@ -84,7 +84,14 @@ std::vector<WatcherEvent> SoundWatcher::push(double block_start_time_s, const Au
   }
   for (std::size_t m = 0; m < 4; ++m)
     for (float v : block.channels[m]) ring_[m].push_back(std::isfinite(v) ? v : 0.0f);
-  const std::vector<float> mix = block.mono();
+  // The detector sees the per-sample RMS over the mics, not the averaged signal: averaging
+  // channels that differ by sub-ms delays cancels the high frequencies of clicks and claps.
+  std::vector<float> mix(block.frames());
+  for (std::size_t i = 0; i < mix.size(); ++i) {
+    double p = 0;
+    for (const auto& ch : block.channels) p += double(ch[i]) * ch[i];
+    mix[i] = static_cast<float>(std::sqrt(p / 4.0));
+  }
   total_ += block.frames();
   for (const Onset& o : detector_.push(mix)) pending_.push_back({o, false});
 

@@ -22,6 +22,7 @@ namespace {
 struct Options {
   std::string data;
   std::string config;
+  std::vector<std::string> overrides;
   int n = 200;
   double rt60 = 0;
   double snr = std::numeric_limits<double>::infinity();
@@ -46,7 +47,7 @@ int run(const Options& o) {
   using namespace startle::audio;
   if (o.n < 1) throw cli::UsageError("--n must be ≥ 1");
   if (o.noise != "background" && o.noise != "fan") throw cli::UsageError("--noise must be background or fan");
-  const auto cfg = config::load_config(o.config.empty() ? config::default_config_path() : std::filesystem::path(o.config));
+  const auto cfg = config::load_config(o.config.empty() ? config::default_config_path() : std::filesystem::path(o.config), o.overrides);
   const AudioSettings settings = audio_settings_from_json(cfg.root.at("audio"));
   DoaConfig doa_cfg = settings.watcher.doa;
   if (o.window_ms > 0) doa_cfg.window_s = o.window_ms / 1000.0;
@@ -119,6 +120,7 @@ startle::cli::CommandRegistration registration{{"eval", "doa", "DOA accuracy on 
   app.add_option("--distance", o->distance, "source distance, m")->capture_default_str();
   app.add_option("--noise", o->noise, "background (the _background clips) or fan (generated)")->capture_default_str();
   app.add_option("--config", o->config, "config file")->check(CLI::ExistingFile);
+  app.add_option("--set", o->overrides, "override a config value: KEY.PATH=VALUE (repeatable)");
   startle::cli::add_json_flag(app, o->json);
   return [o] { return run(*o); };
 }}};
