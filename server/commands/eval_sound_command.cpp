@@ -1,0 +1,131 @@
+// `startle eval sound`: score a sound model on a dataset folder, or (--folds K) cross-validate the
+// built-in trainer with recording-grouped folds. Prints accuracy, top-2 accuracy, per-class
+// precision / recall, the confusion matrix, per-source accuracy and background confidence.
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <map>
+#include <memory>
+
+#include "core/audio/audio_clip.hpp"
+#include "models/sound/eval/confusion_image.hpp"
+#include "models/sound/eval/cross_validation.hpp"
+#include "models/sound/sound_classifier.hpp"
+#include "server/cli/command_registry.hpp"
+#include "server/cli/json_output.hpp"
+
+namespace {
+
+using namespace startle::sound;
+
+struct EvalSoundOptions {
+  std::vector<std::string> data;
+  std::string model, png;
+  int folds = 0, epochs = 30, min_clips = 10, min_recordings = 5;
+  std::uint64_t seed = 1;
+  bool json = false;
+};
+
+nlohmann::json not_covered_json(const std::vector<std::string>& classes, const std::vector<std::pair<std::string, std::vector<float>>>& clips) {
+  std::map<std::string, std::map<std::string, int>> predicted;
+  std::map<std::string, int> n;
+  for (const auto& [label, p] : clips) {
+    ++n[label];
+    ++predicted[label][classes[std::max_element(p.begin(), p.end()) - p.begin()]];
+  }
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [label, count] : n) out[label] = {{"n", count}, {"predicted_as", predicted[label]}};
+  return out;
+}
+
+int run_folds(const EvalSoundOptions& o) {
+  train::TrainOptions t;
+  t.seed = o.seed;
+  t.max_epochs = o.epochs;
+  t.min_clips = o.min_clips;
+  t.min_recordings = o.min_recordings;
+  auto data = eval::prepare_data({o.data.begin(), o.data.end()}, t.frontend, t.min_clips, t.min_recordings);
+  auto cv = eval::cross_validate(data, t, o.folds, [&](const train::EpochRecord& r) {
+    spdlog::info("  epoch {:3d}: loss {:.4f} train acc {:.3f} val acc {:.3f} val nll {:.3f} ({:.1f} s)", r.epoch, r.loss, r.train_accuracy, r.val_accuracy,
+                 r.val_nll, r.seconds);
+  });
+  auto j = eval::metrics_to_json(cv.metrics);
+  nlohmann::json not_covered = nlohmann::json::object();
+  for (const auto& [cls, why] : data.coverage.not_covered) not_covered[cls] = why;
+  j["mode"] = "cross_validation";
+  j["folds"] = o.folds;
+  j["fold_accuracy"] = cv.fold_accuracy;
+  j["fold_sizes"] = cv.fold_sizes;
+  j["seed"] = o.seed;
+  j["classes"] = data.coverage.covered;
+  j["not_covered"] = not_covered;
+  j["background_max_prob"] = eval::distribution_json(cv.background_max_probs);
+  j["unsure_threshold"] = eval::unsure_threshold_json(cv.background_max_probs, cv.predictions);
+  j["skipped"] = data.skipped.size();
+  j["skipped_files"] = data.skipped;
+  j["seconds"] = cv.seconds;
+  if (!o.png.empty()) eval::write_confusion_png(cv.metrics, o.png);
+  startle::cli::print_result(j, o.json);
+  return 0;
+}
+
+int run_model(const EvalSoundOptions& o) {
+  const auto model_file = o.model.empty() ? default_sound_model_path() : std::filesystem::path(o.model);
+  const auto model = load_sound_classifier(model_file);
+  const auto& classes = model->class_names();
+  std::vector<eval::Prediction> predictions;
+  std::vector<std::pair<std::string, std::vector<float>>> uncovered;
+  std::vector<float> background_max;
+  std::vector<std::string> skipped;
+  for (const auto& dir : o.data) {
+    auto loaded = data::load_dataset(data::index_dataset(dir), 16000);
+    skipped.insert(skipped.end(), loaded.skipped.begin(), loaded.skipped.end());
+    auto classify = [&](const data::Clip& c) {
+      startle::audio::AudioClip clip;
+      clip.sample_rate = 16000;
+      clip.channels.push_back(c.samples);
+      return model->classify(clip);
+    };
+    for (const auto& c : loaded.clips) {
+      auto p = classify(c);
+      const auto it = std::find(classes.begin(), classes.end(), c.record.label);
+      if (it == classes.end()) uncovered.emplace_back(c.record.label, std::move(p));
+      else predictions.push_back({static_cast<int>(it - classes.begin()), std::move(p), c.record.source, c.record.file.string()});
+    }
+    for (const auto& c : loaded.background) {
+      const auto p = classify(c);
+      background_max.push_back(*std::max_element(p.begin(), p.end()));
+    }
+  }
+  const auto metrics = eval::compute_metrics(classes, predictions);
+  auto j = eval::metrics_to_json(metrics);
+  j["mode"] = "model";
+  j["model"] = model_file.string();
+  j["classes"] = classes;
+  j["not_covered"] = not_covered_json(classes, uncovered);
+  j["background_max_prob"] = eval::distribution_json(background_max);
+  j["skipped"] = skipped.size();
+  j["skipped_files"] = skipped;
+  if (!o.png.empty()) eval::write_confusion_png(metrics, o.png);
+  startle::cli::print_result(j, o.json);
+  return 0;
+}
+
+startle::cli::CommandRegistration registration{{"eval", "sound", "Evaluate the sound classifier (or cross-validate its trainer)", [](CLI::App& app) {
+  auto o = std::make_shared<EvalSoundOptions>();
+  app.add_option("--data", o->data, "dataset folder (metadata.csv, ESC-50 or class folders); repeatable")->required()->check(CLI::ExistingDirectory);
+  app.add_option("--model", o->model, "model file (built-in archive or ONNX sidecar .json); default: the shipped model");
+  app.add_option("--folds", o->folds, "k-fold cross-validation of the trainer instead of scoring a model")->check(CLI::Range(2, 100));
+  app.add_option("--seed", o->seed, "random seed (folds and training)");
+  app.add_option("--epochs", o->epochs, "maximum epochs per fold")->check(CLI::Range(1, 10000));
+  app.add_option("--min-clips", o->min_clips, "clips a class needs to be learnt (folds)")->check(CLI::Range(2, 100000));
+  app.add_option("--min-recordings", o->min_recordings, "recordings a class needs to be learnt (folds)")->check(CLI::Range(1, 100000));
+  app.add_option("--confusion-png", o->png, "also draw the confusion matrix into this PNG");
+  startle::cli::add_json_flag(app, o->json);
+  return [o] {
+    if (o->folds && !o->model.empty()) throw startle::cli::UsageError("--folds trains its own models; it cannot be combined with --model");
+    return o->folds ? run_folds(*o) : run_model(*o);
+  };
+}}};
+
+}  // namespace
