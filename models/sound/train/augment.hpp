@@ -12,13 +12,13 @@
 namespace startle::sound::train {
 
 struct AugmentOptions {
-  double mix_probability = 0.8;
-  double snr_min_db = 0, snr_max_db = 25;
+  double mix_probability = 0.5;
+  double snr_min_db = 5, snr_max_db = 30;
   double synthetic_noise_share = 0.4;  // of the mixes: coloured noise instead of a background clip
-  double eq_max_db = 6;
-  double reverb_probability = 0.4, rt60_max_s = 0.8;
-  int time_masks = 2, time_mask_max = 20;
-  int freq_masks = 2, freq_mask_max = 8;
+  double eq_max_db = 4;
+  double reverb_probability = 0.25, rt60_max_s = 0.8;
+  int time_masks = 1, time_mask_max = 10;   // frames (20 ms each)
+  int freq_masks = 1, freq_mask_max = 6;
 };
 
 // Linear mel power [n_mels][frames] of a clip (10^(dB/10), 0 where the dB is -inf).

@@ -25,7 +25,7 @@ struct TrainOptions {
   int samples_per_epoch = 0;    // 0: twice the number of training clips
   AdamOptions adam;             // lr 1e-3 as in the paper
   double final_lr_fraction = 0.05;
-  double dropout = 0.3;
+  double dropout = 0.2;
   double val_fraction = 0.15;   // of each class's clips, whole recordings only; 0 disables early stopping
   double background_share = 0.1;   // of each batch: background crops with a uniform target
   double background_weight = 0.5;
