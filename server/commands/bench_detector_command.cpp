@@ -1,0 +1,78 @@
+// `startle bench detector [--model SIDECAR.json] [--json]`: median milliseconds per image of the
+// whole detect() call (preprocess, forward, decode, NMS) after warm-up runs.
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "models/detector/model_selection.hpp"
+#include "models/detector/opencv_detector.hpp"
+#include "server/cli/command_registry.hpp"
+#include "server/cli/json_output.hpp"
+
+namespace {
+
+struct BenchOptions {
+  startle::detector::ModelSelection model;
+  std::string model_path, classes, weights, image;
+  int runs = 20, warmup = 3;
+  bool json = false;
+};
+
+int run_bench(const BenchOptions& o) {
+  using namespace startle;
+  detector::ModelSelection sel = o.model;
+  sel.model = o.model_path.empty() ? detector::default_detector_sidecar() : std::filesystem::path(o.model_path);
+  sel.classes = o.classes;
+  sel.weights = o.weights;
+  detector::DetectorSpec spec;
+  try {
+    spec = detector::resolve_model_selection(sel);
+  } catch (const std::invalid_argument& e) {
+    throw cli::UsageError(e.what());
+  }
+  cv::Mat image;
+  std::string image_path = o.image;
+  if (image_path.empty() && std::filesystem::exists("/usr/share/darknet/data/dog.jpg")) image_path = "/usr/share/darknet/data/dog.jpg";
+  if (!image_path.empty()) {
+    image = cv::imread(image_path, cv::IMREAD_COLOR);
+    if (image.empty()) throw std::runtime_error("cannot read image " + image_path);
+  } else {  // a camera-sized synthetic scene when no photo is installed
+    image = cv::Mat(480, 640, CV_8UC3);
+    cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+    cv::GaussianBlur(image, image, {0, 0}, 5);
+  }
+  const auto det = detector::make_detector(spec);
+  for (int i = 0; i < o.warmup; ++i) det->detect(image);
+  std::vector<double> ms;
+  for (int i = 0; i < o.runs; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    det->detect(image);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  const std::size_t n = ms.size();
+  const double med = n % 2 ? ms[n / 2] : (ms[n / 2 - 1] + ms[n / 2]) / 2;
+  cli::print_result({{"ms_per_image_median", med}}, o.json);
+  return 0;
+}
+
+const startle::cli::CommandRegistration registration{
+    {"bench", "detector", "Median ms/image of a detector (default: the offline NanoDet)",
+     [](CLI::App& app) {
+       auto o = std::make_shared<BenchOptions>();
+       app.add_option("--model", o->model_path, "detector sidecar .json (default models/detector/nanodet/nanodet.json) or bare model file");
+       app.add_option("--format", o->model.format, "yolov5|yolov8|darknet|nanodet|fastestdet (bare model file)");
+       app.add_option("--classes", o->classes, "class names file (bare model file)");
+       app.add_option("--size", o->model.size, "square input size (bare model file)");
+       app.add_option("--weights", o->weights, "Darknet .weights (with --format darknet)");
+       app.add_option("--image", o->image, "image to run on (default: darknet's dog.jpg)");
+       app.add_option("--runs", o->runs, "timed runs (median reported)")->check(CLI::Range(1, 100000));
+       app.add_option("--warmup", o->warmup, "untimed warm-up runs")->check(CLI::Range(0, 1000));
+       startle::cli::add_json_flag(app, o->json);
+       return [o] { return run_bench(*o); };
+     }}};
+
+}  // namespace
