@@ -2,6 +2,8 @@
 // whole detect() call (preprocess, forward, decode, NMS) after warm-up runs.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
+#include <spdlog/spdlog.h>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -9,6 +11,7 @@
 
 #include "models/detector/model_selection.hpp"
 #include "models/detector/opencv_detector.hpp"
+#include "core/util/logging.hpp"
 #include "server/cli/command_registry.hpp"
 #include "server/cli/json_output.hpp"
 
@@ -23,6 +26,7 @@ struct BenchOptions {
 
 int run_bench(const BenchOptions& o) {
   using namespace startle;
+  setup_logging("info", "");  // logs to stderr: stdout ends with the result
   detector::ModelSelection sel = o.model;
   sel.model = o.model_path.empty() ? detector::default_detector_sidecar() : std::filesystem::path(o.model_path);
   sel.classes = o.classes;
@@ -46,15 +50,24 @@ int run_bench(const BenchOptions& o) {
   }
   const auto det = detector::make_detector(spec);
   for (int i = 0; i < o.warmup; ++i) det->detect(image);
-  std::vector<double> ms;
+  // Wall time is what the robot waits; process CPU time (all threads) is logged too because it
+  // does not depend on how busy a shared machine is.
+  std::vector<double> ms, cpu_ms;
   for (int i = 0; i < o.runs; ++i) {
+    const std::clock_t c0 = std::clock();
     const auto t0 = std::chrono::steady_clock::now();
     det->detect(image);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    cpu_ms.push_back(1000.0 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
   }
-  std::sort(ms.begin(), ms.end());
-  const std::size_t n = ms.size();
-  const double med = n % 2 ? ms[n / 2] : (ms[n / 2 - 1] + ms[n / 2]) / 2;
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+  };
+  const double med = median(ms);
+  spdlog::info("bench detector {}: {} runs after {} warm-up, wall ms/image median {:.2f}, process CPU ms/image median {:.2f}",
+               spec.model.string(), o.runs, o.warmup, med, median(cpu_ms));
   cli::print_result({{"ms_per_image_median", med}}, o.json);
   return 0;
 }

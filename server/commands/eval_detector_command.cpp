@@ -13,6 +13,7 @@
 #include "models/detector/model_selection.hpp"
 #include "models/detector/opencv_detector.hpp"
 #include "models/detector/yolo_labels.hpp"
+#include "core/util/logging.hpp"
 #include "server/cli/command_registry.hpp"
 #include "server/cli/json_output.hpp"
 
@@ -34,6 +35,7 @@ double median(std::vector<double> v) {
 
 int run_eval(const EvalOptions& o) {
   using namespace startle;
+  setup_logging("info", "");  // logs to stderr: stdout ends with the result
   namespace fs = std::filesystem;
   detector::ModelSelection sel = o.model;
   sel.model = o.model_path;
