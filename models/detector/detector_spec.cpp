@@ -18,7 +18,7 @@ using nlohmann::json;
 
 void check_keys(const json& obj, const std::set<std::string>& allowed, const std::string& origin,
                 const std::string& where) {
-  if (!obj.is_object()) fail(origin, where + " must be an object");
+  if (!obj.is_object()) fail(origin, where.empty() ? "the sidecar must be a JSON object" : "'" + where + "' must be an object");
   for (const auto& [key, value] : obj.items()) {
     (void)value;
     if (!allowed.count(key)) fail(origin, "unknown key '" + where + (where.empty() ? "" : ".") + key + "'");

@@ -57,6 +57,7 @@ TEST(DetectorSpec, DefaultsAndPaths) {
 }
 
 TEST(DetectorSpec, ErrorsNameTheProblem) {
+  EXPECT_NE(error_of(json::array()).find("must be a JSON object"), std::string::npos);
   auto d = minimal();
   d["format"] = "yolov9";
   EXPECT_NE(error_of(d).find("unknown model format 'yolov9'"), std::string::npos);
