@@ -1,0 +1,78 @@
+// `startle run-trial --scenario NAME [--seed N]`: one headless trial on SimRobot with the real
+// models; prints the verdict, the Eq. 2 pair scores and the stage timing table.
+#include <iostream>
+#include <memory>
+
+#include "core/config/config_loader.hpp"
+#include "core/pipeline/product_pipeline.hpp"
+#include "core/util/logging.hpp"
+#include "server/cli/command_registry.hpp"
+#include "server/cli/json_output.hpp"
+
+namespace {
+
+struct Options {
+  std::string scenario;
+  std::uint64_t seed = 1;
+  std::string config;
+  std::vector<std::string> overrides;
+  bool json = false;
+};
+
+nlohmann::json result_json(const startle::pipeline::TrialRecord& rec) {
+  nlohmann::json classes = nlohmann::json::array();
+  for (const auto& [name, p] : rec.ranked_classes()) classes.push_back({{"name", name}, {"p", p}});
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const auto& p : rec.pairs) pairs.push_back({{"sound", p.sound}, {"object", p.instance}, {"score", p.score}});
+  return {{"verdict", rec.verdict ? rec.verdict->label() : ""},
+          {"sentence", rec.sentence},
+          {"sound", {{"azimuth_deg", rec.world_azimuth_deg}, {"classes", classes}}},
+          {"pairs", pairs},
+          {"timings_ms", rec.timings.to_json()}};
+}
+
+int run(const Options& o) {
+  using namespace startle;
+  auto cfg = config::load_config(o.config.empty() ? config::default_config_path() : std::filesystem::path(o.config), o.overrides);
+  setup_logging(o.json ? "warn" : cfg.at("log.level").get<std::string>(), cfg.at("log.file").get<std::string>());
+  if (cfg.at("robot.kind").get<std::string>() != "sim") throw cli::UsageError("run-trial needs robot.kind = sim");
+  pipeline::EventBus bus;
+  auto product = pipeline::build_fear_module(cfg, bus);
+  const auto scenario = pipeline::find_scenario(product->scenario_dir(), o.scenario);
+  const auto id = product->start_scenario(scenario, o.seed);
+  const double timeout = cfg.at("pipeline.trial_timeout_s").get<double>() + cfg.at("pipeline.scenario_onset_timeout_s").get<double>() + 10;
+  const auto rec = product->fear().wait_for(id, timeout);
+  product->fear().shutdown();
+  bus.flush();
+  if (!rec) throw std::runtime_error("trial " + id + " did not finish within " + std::to_string(timeout) + " s");
+  if (rec->state != "done") throw std::runtime_error("trial aborted in " + rec->abort_stage + ": " + rec->abort_reason);
+  const auto result = result_json(*rec);
+  if (!o.json) {
+    std::cout << "scenario " << scenario.name << " (expected: " << scenario.expected_verdict << ")\n"
+              << "verdict: " << result["verdict"].get<std::string>() << "  \"" << rec->sentence << "\"\n"
+              << "sound: azimuth " << rec->world_azimuth_deg << " deg (true " << scenario.azimuth_deg << ")";
+    if (!rec->ranked_classes().empty())
+      std::cout << ", " << rec->ranked_classes().front().first << " p=" << rec->ranked_classes().front().second;
+    std::cout << "\npairs (Eq. 2):\n";
+    for (const auto& p : rec->pairs)
+      std::cout << "  " << p.instance << " / " << p.sound << ": " << p.sound_probability << " x " << p.confidence << " x (1 - "
+                << p.distance << ") = " << p.score << "\n";
+    std::cout << "timings (ms):\n";
+    for (const auto& [k, v] : rec->timings.to_json().items()) std::cout << "  " << k << ": " << v.dump() << "\n";
+  }
+  startle::cli::print_result(result, o.json);
+  return 0;
+}
+
+startle::cli::CommandRegistration registration{{"", "run-trial", "Run one headless trial of a scenario on SimRobot",
+                                                [](CLI::App& app) {
+  auto o = std::make_shared<Options>();
+  app.add_option("--scenario", o->scenario, "scenario name (config/scenarios) or file")->required();
+  app.add_option("--seed", o->seed, "seed of the motion and the simulation");
+  app.add_option("--config", o->config, "config file (default: config/default.json)")->check(CLI::ExistingFile);
+  app.add_option("--set", o->overrides, "override a config value: KEY.PATH=VALUE (repeatable)");
+  startle::cli::add_json_flag(app, o->json);
+  return [o] { return run(*o); };
+}}};
+
+}  // namespace
