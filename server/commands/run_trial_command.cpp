@@ -58,7 +58,8 @@ int run(const Options& o) {
       std::cout << "  " << p.instance << " / " << p.sound << ": " << p.sound_probability << " x " << p.confidence << " x (1 - "
                 << p.distance << ") = " << p.score << "\n";
     std::cout << "timings (ms):\n";
-    for (const auto& [k, v] : rec->timings.to_json().items()) std::cout << "  " << k << ": " << v.dump() << "\n";
+    const auto timings = rec->timings.to_json();
+    for (const auto& [k, v] : timings.items()) std::cout << "  " << k << ": " << v.dump() << "\n";
   }
   startle::cli::print_result(result, o.json);
   return 0;
