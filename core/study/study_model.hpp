@@ -1,0 +1,44 @@
+// A study: which instrument, which videos (replayable), which participant groups, and the
+// options of the participant page (required items, randomised item order, free-text comment,
+// consent and thank-you texts). Parsed and validated from the JSON the operator sends.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/study/instrument.hpp"
+
+namespace startle::study {
+
+struct StudyVideo {
+  std::string title;
+  std::string url;  // a path on this server ("/api/trials/…/video") or an http(s) URL
+};
+
+struct StudyOptions {
+  bool all_items_required = true;           // when false, only `required_items` are
+  std::vector<std::string> required_items;  // item ids (used when all_items_required is false)
+  bool randomize_item_order = false;        // a fresh order per participant, stored with them
+  bool comment = true;                      // offer a free-text comment box
+  std::string consent_text;
+  std::string thank_you_text;
+};
+
+struct StudyDefinition {
+  std::string title;
+  std::string instrument;  // instrument id
+  std::vector<std::string> groups;
+  std::vector<StudyVideo> videos;
+  StudyOptions options;
+
+  bool item_required(const std::string& item_id) const;
+};
+
+// Throws InstrumentError (bad shape, unknown keys, required items the instrument lacks). The
+// instrument is the one `instrument` names.
+StudyDefinition parse_study_definition(const nlohmann::json& document, const Instrument& instrument);
+// The instrument id a document names (so the caller can look it up first).
+std::string study_instrument_id(const nlohmann::json& document);
+nlohmann::json study_definition_to_json(const StudyDefinition& definition);
+
+}  // namespace startle::study
