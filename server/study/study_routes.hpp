@@ -1,0 +1,30 @@
+// The user-study HTTP API (studies, participant links, participant answers, results and
+// exports) and the /study/ pages. Operator endpoints call `is_operator`; participant endpoints
+// are reachable only through the participant's own token.
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <memory>
+
+#include "core/config/config_loader.hpp"
+#include "server/http/router.hpp"
+
+namespace startle::server::study {
+
+struct StudyRoutesOptions {
+  std::filesystem::path database;        // SQLite file
+  std::filesystem::path instrument_dir;  // config/instruments
+  std::filesystem::path web_dir;         // web/study
+  std::size_t max_participants_per_request = 500;
+};
+
+// From the `study` and `server` config sections.
+StudyRoutesOptions study_routes_options(const config::Config& cfg);
+
+// True when the request carries the operator's credentials.
+using OperatorCheck = std::function<bool(const Request&)>;
+
+// Registers every /api/instruments, /api/studies, /api/participant and /study/ route.
+void add_study_routes(Router& router, const StudyRoutesOptions& options, OperatorCheck is_operator);
+
+}  // namespace startle::server::study
