@@ -174,6 +174,7 @@ ordered_json results_json(const st::StudyResults& r) {
   const auto& groups = r.study.definition.groups;
   out["study"] = {{"id", r.study.id}, {"title", r.study.definition.title}};
   out["instrument"] = {{"id", r.study.instrument.id}, {"version", r.study.instrument.version}, {"title", r.study.instrument.title}};
+  out["scale"] = {{"min", r.study.instrument.scale.min}, {"max", r.study.instrument.scale.max}};
   out["groups"] = groups;
   ordered_json counts = ordered_json::object();
   for (const auto& g : groups) {
