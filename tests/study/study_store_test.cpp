@@ -6,6 +6,9 @@
 #include <fstream>
 #include <set>
 
+#include "core/study/csv_table.hpp"
+#include "core/study/group_comparison.hpp"
+#include "core/study/study_export.hpp"
 #include "core/study/study_results.hpp"
 #include "core/study/study_store.hpp"
 #include "core/study/token.hpp"
@@ -192,4 +195,38 @@ TEST(StudyStore, RejectsANewerSchemaAndGarbageFiles) {
     sqlite3_close(raw);
   }
   EXPECT_NO_THROW(st::StudyStore(dir / "shared.sqlite"));
+}
+
+TEST(StudyExport, WideCsvReadsBackAndLongCsvKeepsHistory) {
+  st::StudyStore store(":memory:");
+  const auto ins = instrument();
+  const auto id = store.create_study(definition(ins), ins);
+  const std::vector<std::pair<std::string, std::vector<double>>> people{
+      {"expert", {5, 1, 4}}, {"expert", {4, 2, 3}}, {"non-expert", {2, 4, 1}}, {"non-expert", {3, 5, 2}}};
+  for (const auto& [group, values] : people) {
+    auto p = store.add_participant(id, group);
+    store.record_consent(p.token);
+    store.append_answer(p.token, "Q1", 3);  // changed below: history
+    for (std::size_t i = 0; i < values.size(); ++i) store.append_answer(p.token, "Q" + std::to_string(i + 1), values[i]);
+    store.record_completion(p.token);
+  }
+  store.add_participant(id, "expert");  // never answered: not in the wide export
+
+  const auto results = st::study_results(store, id);
+  const auto table = st::parse_csv(st::export_wide_csv(results));
+  EXPECT_EQ(table.header, (std::vector<std::string>{"participant", "group", "Q1", "Q2", "Q3"}));
+  ASSERT_EQ(table.rows.size(), 4u);
+  const auto data = st::grouped_data_from_csv(table, "group");
+  EXPECT_EQ(data.items, results.items.items);  // `participant` skipped as an id
+  EXPECT_EQ(data.values, results.items.values);
+  const auto a = st::compare_groups(data, "expert", "non-expert");
+  const auto b = st::compare_groups(results.items, "expert", "non-expert");
+  EXPECT_DOUBLE_EQ(a[0].student->t, b[0].student->t);
+
+  const auto long_csv = st::parse_csv(st::export_long_csv(store, id));
+  ASSERT_EQ(long_csv.rows.size(), 4u * 4u);
+  std::size_t superseded = 0;
+  for (const auto& row : long_csv.rows) superseded += row[5] == "0" ? 1 : 0;
+  EXPECT_EQ(superseded, 4u);
+  EXPECT_THROW(st::export_long_csv(store, 42), st::StudyError);
 }

@@ -86,6 +86,8 @@ try {
     for (const [i, p] of made.json.participants.entries()) {
       assert((await call(server, `/api/participant/${p.token}/consent`, { method: 'POST' })).status === 200, 'consent');
       const answers = Object.entries(group === 'expert' ? expertAnswers : noviceAnswers).map(([item, value]) => ({ item, value }));
+      // Some spread on the other items (Q6 stays identical in both groups).
+      answers.forEach((a, k) => { if (!['Q3', 'Q4', 'Q6'].includes(a.item)) a.value = Math.min(5, Math.max(1, a.value + ((i * 7 + k) % 3) - 1)); });
       answers.find((a) => a.item === 'Q3').value = rows[i][0];
       answers.find((a) => a.item === 'Q4').value = rows[i][1];
       assert((await call(server, `/api/participant/${p.token}/answers`, { method: 'POST', body: { answers } })).status === 201, 'answers');
