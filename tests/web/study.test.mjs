@@ -21,7 +21,7 @@ async function call(server, path, { method = 'GET', body, headers = {} } = {}) {
   return { status: res.status, json, text };
 }
 
-async function answerOnPage(browser, link, answers, comment) {
+async function answerOnPage(browser, link, answers, comment, shot) {
   const { page, errors } = await newPage(browser);
   await page.goto(link);
   await page.click('#consent-button');
@@ -38,6 +38,7 @@ async function answerOnPage(browser, link, answers, comment) {
   await page.check(`input[name="${first}"][value="${answers[first]}"]`);
   await page.waitForFunction((item) => document.querySelector(`fieldset[data-item="${item}"] .saved`).textContent === 'saved', first);
   if (comment) await page.fill('#comment', comment);
+  if (shot) await screenshot(page, shot);
   await page.click('#submit');
   await page.waitForSelector('#thanks:not(.hidden)');
   return { page, errors };
@@ -70,7 +71,7 @@ try {
   // --- two participants answer on their own pages ---
   const expertAnswers = { Q1: 4, Q2: 2, Q3: 5, Q4: 4, Q5: 4, Q6: 3, Q7: 4, Q8: 3, Q9: 3, Q10: 3 };
   const noviceAnswers = { Q1: 3, Q2: 3, Q3: 3, Q4: 3, Q5: 3, Q6: 3, Q7: 3, Q8: 2, Q9: 4, Q10: 2 };
-  const expert = await answerOnPage(browser, links.expert, expertAnswers, 'It turned its head very quickly.');
+  const expert = await answerOnPage(browser, links.expert, expertAnswers, 'It turned its head very quickly.', 'study-participant');
   await screenshot(expert.page, 'study-participant-thanks');
   const novice = await answerOnPage(browser, links['non-expert'], noviceAnswers);
 
