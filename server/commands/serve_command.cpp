@@ -34,10 +34,7 @@ int serve(const ServeOptions& o) {
   router.add(server::http::verb::get, "/api/health", [](const server::Request& req, const server::RouteMatch&) {
     return server::json_response(req, server::http::status::ok, {{"status", "ok"}, {"version", STARTLE_VERSION}});
   });
-  server::study::add_study_routes(router, server::study::study_routes_options(cfg), [token = cfg.at("server.operator_token").get<std::string>()](const server::Request& req) {
-    const auto auth = req[server::http::field::authorization];
-    return !token.empty() && auth == "Bearer " + token;
-  });
+  server::study::add_study_routes(router, server::study::study_routes_options(cfg), server::study::bearer_token_check(cfg));
   auto static_files = std::make_shared<server::StaticFiles>(cfg.at("server.web_root").get<std::string>());
   router.set_fallback([static_files](const server::Request& req, const server::RouteMatch&) {
     return static_files->serve(req);

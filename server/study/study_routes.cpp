@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include "core/study/study_export.hpp"
 #include "core/study/study_results.hpp"
 #include "core/study/study_store.hpp"
+#include "core/study/token.hpp"
 #include "server/http/static_files.hpp"
 #include "server/study/analysis_json.hpp"
 
@@ -260,6 +262,19 @@ StudyRoutesOptions study_routes_options(const config::Config& cfg) {
   o.web_dir = cfg.at("study.web_dir").get<std::string>();
   o.max_participants_per_request = cfg.at("study.max_participants_per_request").get<std::size_t>();
   return o;
+}
+
+OperatorCheck bearer_token_check(const config::Config& cfg) {
+  std::string token = cfg.at("server.operator_token").get<std::string>();
+  if (token.empty())
+    if (const char* env = std::getenv("STARTLE_TOKEN"); env) token = env;
+  if (token.empty()) spdlog::warn("studies: no operator token (server.operator_token / STARTLE_TOKEN): study results are locked");
+  return [token](const Request& req) {
+    if (token.empty()) return false;
+    const std::string expected = "Bearer " + token;
+    const auto given = std::string(req[http::field::authorization]);
+    return st::constant_time_equal(given, expected);
+  };
 }
 
 void add_study_routes(Router& router, const StudyRoutesOptions& options, OperatorCheck is_operator) {

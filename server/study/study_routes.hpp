@@ -24,6 +24,11 @@ StudyRoutesOptions study_routes_options(const config::Config& cfg);
 // True when the request carries the operator's credentials.
 using OperatorCheck = std::function<bool(const Request&)>;
 
+// Until the server's own operator authentication is wired in: accepts `Authorization: Bearer
+// <token>` where the token is server.operator_token, else $STARTLE_TOKEN; with neither set,
+// no request is the operator's (operator endpoints answer 401).
+OperatorCheck bearer_token_check(const config::Config& cfg);
+
 // Registers every /api/instruments, /api/studies, /api/participant and /study/ route.
 void add_study_routes(Router& router, const StudyRoutesOptions& options, OperatorCheck is_operator);
 
