@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(STARTLE_WERROR "Treat warnings as errors (CI)" OFF)
+option(STARTLE_PCH "Precompile the heavy third-party headers (faster builds)" ON)
 set(STARTLE_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 
 # One place for the flags every target of ours gets.
@@ -26,6 +27,15 @@ target_include_directories(startle_flags INTERFACE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(startle_flags INTERFACE
   STARTLE_VERSION="${PROJECT_VERSION}"
   STARTLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Heavy third-party headers every target parses; precompiled once per target.
+set(STARTLE_PCH_COMMON <string> <vector> <map> <memory> <functional> <filesystem> <algorithm>
+    <cmath> <stdexcept> <nlohmann/json.hpp> <Eigen/Core> <spdlog/spdlog.h> <opencv2/core.hpp>)
+function(startle_precompile target)
+  if(STARTLE_PCH)
+    target_precompile_headers(${target} PRIVATE ${STARTLE_PCH_COMMON} ${ARGN})
+  endif()
+endfunction()
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

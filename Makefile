@@ -4,7 +4,10 @@
 JOBS ?= $(shell nproc)
 ifeq ($(CI),true)
 BUILD_DIR ?= build-ci
-CMAKE_FLAGS ?= -DSTARTLE_WERROR=ON -DSTARTLE_SANITIZE=address,undefined -DCMAKE_BUILD_TYPE=RelWithDebInfo
+# -O1 -g1: the optimisation level sanitizers recommend, line tables for their reports, and a
+# much faster compile than -O2 -g.
+CMAKE_FLAGS ?= -DSTARTLE_WERROR=ON -DSTARTLE_SANITIZE=address,undefined -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	"-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
 else
 BUILD_DIR ?= build
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo

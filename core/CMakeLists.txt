@@ -7,3 +7,4 @@ target_link_libraries(startle_core
          ${OpenCV_LIBS} SQLite::SQLite3 PkgConfig::SNDFILE PkgConfig::FFTW3F
          PkgConfig::SAMPLERATE Threads::Threads)
 target_include_directories(startle_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+startle_precompile(startle_core)

@@ -22,6 +22,7 @@ foreach(area_dir ${STARTLE_TEST_AREAS})
     STARTLE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
     STARTLE_DEFAULT_TEST_MODELS="${PROJECT_SOURCE_DIR}/../shared/models")
   add_dependencies(${target} startle)
+  startle_precompile(${target} <gtest/gtest.h>)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
 endforeach()
 
