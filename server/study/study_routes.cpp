@@ -10,6 +10,8 @@
 #include <map>
 #include <sstream>
 
+#include "core/study/csv_table.hpp"
+#include "core/study/group_comparison.hpp"
 #include "core/study/instrument.hpp"
 #include "core/study/study_export.hpp"
 #include "core/study/study_results.hpp"
@@ -58,14 +60,38 @@ std::int64_t parse_id(const std::string& text) {
   return v;
 }
 
+std::string percent_decode(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '+') {
+      out += ' ';
+    } else if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
+               std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
+      out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
 std::string query_param(const std::string& query, const std::string& key) {
   std::stringstream parts(query);
   std::string part;
   while (std::getline(parts, part, '&')) {
     const auto eq = part.find('=');
-    if (part.substr(0, eq) == key) return eq == std::string::npos ? "" : part.substr(eq + 1);
+    if (percent_decode(part.substr(0, eq)) == key) return eq == std::string::npos ? "" : percent_decode(part.substr(eq + 1));
   }
   return "";
+}
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream parts(s);
+  std::string part;
+  while (std::getline(parts, part, ',')) if (!part.empty()) out.push_back(part);
+  return out;
 }
 
 // Maps the store's refusals onto HTTP statuses.
@@ -391,6 +417,26 @@ void add_study_routes(Router& router, const StudyRoutesOptions& options, Operato
       }
       throw HttpError(http::status::bad_request, "format must be long, wide or json");
     });
+  });
+
+  // CSV import: the same analysis as `startle analyze`, on an uploaded CSV body.
+  router.add(verb::post, "/api/analyze", [s](const Request& req, const RouteMatch& m) {
+    require_operator(*s, req);
+    const auto group = query_param(m.query, "group");
+    if (group.empty()) throw HttpError(http::status::bad_request, "query parameter 'group' (the group column) is required");
+    try {
+      const auto data = st::grouped_data_from_csv(st::parse_csv(req.body()), group, split_list(query_param(m.query, "items")));
+      auto compared = split_list(query_param(m.query, "groups"));
+      if (compared.empty()) compared = st::group_labels(data);
+      if (compared.size() != 2)
+        throw HttpError(http::status::unprocessable_entity, "the analysis compares two groups; found " + std::to_string(compared.size()) +
+                                                                " (choose with groups=A,B)");
+      return ordered_response(req, http::status::ok, comparison_json(st::compare_groups(data, compared[0], compared[1])));
+    } catch (const st::CsvError& e) {
+      throw HttpError(http::status::unprocessable_entity, std::string("malformed CSV: ") + e.what());
+    } catch (const std::invalid_argument& e) {
+      throw HttpError(http::status::unprocessable_entity, e.what());
+    }
   });
 
   // --- participant (the token is the credential) ---

@@ -117,6 +117,15 @@ try {
   bad.push([await call(server, `/api/participant/${fresh.token}/answers`, { method: 'POST', body: { answers: [{ item: 'Q1', value: 3 }, { item: 'Q2', value: 0 }] } }), 422, 'batch with one bad answer']);
   bad.push([await call(server, `/api/participant/${fresh.token}/answers`, { method: 'POST', body: { item: 'Q99', value: 3 } }), 422, 'unknown item']);
   bad.push([await call(server, `/api/participant/${fresh.token}/submit`, { method: 'POST' }), 422, 'submit with items missing']);
+  // CSV import: the same analysis as `startle analyze`; malformed CSV is a 422 naming the line.
+  const csvHeaders = { ...auth, 'Content-Type': 'text/csv' };
+  const good = await call(server, '/api/analyze?group=group', { method: 'POST', headers: csvHeaders, body: 'participant,group,Q1\n1,a,4\n2,a,5\n3,b,2\n4,b,3\n' });
+  assert(good.status === 200 && good.json.items.Q1.student.df === 2, `CSV import analysed (${good.text})`);
+  const ragged = await call(server, '/api/analyze?group=group', { method: 'POST', headers: csvHeaders, body: 'group,Q1\na,4\nb,2,7\n' });
+  bad.push([ragged, 422, 'malformed CSV import']);
+  assert(ragged.json && ragged.json.error.includes('line 3'), `CSV error names the line (${ragged.text})`);
+  bad.push([await call(server, '/api/analyze?group=group', { method: 'POST', body: 'group,Q1\na,1\n' }), 401, 'CSV import without the token']);
+  bad.push([await call(server, '/api/analyze?group=nope', { method: 'POST', headers: csvHeaders, body: 'group,Q1\na,1\nb,2\n' }), 422, 'CSV import with an unknown group column']);
   for (const [res, want, what] of bad) {
     assert(res.status === want, `${what}: HTTP ${res.status}, want ${want} (${res.text})`);
     assert(res.json && typeof res.json.error === 'string' && res.json.error.length > 0, `${what}: JSON error message`);
