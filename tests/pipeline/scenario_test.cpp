@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/audio/audio_io.hpp"
+#include "core/config/config_loader.hpp"
 #include "core/config/config_error.hpp"
 #include "core/fusion/relation_table.hpp"
 #include "core/pipeline/product_pipeline.hpp"
@@ -82,6 +83,11 @@ TEST(Scenarios, BadFilesGiveClearErrors) {
 // images and SimRobot gives its expected verdict.
 TEST(ScenariosEndToEnd, EveryScenarioGivesItsExpectedVerdict) {
   if (!missing_product_modules().empty()) GTEST_SKIP() << "modules not in this build yet:" << missing_product_modules();
+  const auto cfg = config::load_config(config::default_config_path());
+  STARTLE_REQUIRE_PATH(cfg.at("pipeline.sound_model").get<std::string>());
+  STARTLE_REQUIRE_PATH(cfg.at("pipeline.motion_models").get<std::string>());
+  const std::filesystem::path sidecar = cfg.at("pipeline.detector").get<std::string>();
+  STARTLE_REQUIRE_PATH(sidecar.parent_path() / "nanodet.onnx");  // made by scripts/setup.sh
   for (const auto& s : load_scenarios(scenario_dir())) {
     SCOPED_TRACE(s.name);
     STARTLE_REQUIRE_PATH(s.sound_file);
