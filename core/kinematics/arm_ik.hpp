@@ -2,6 +2,9 @@
 // forearm directions best match the retargeted vectors. Analytic when the target is inside the
 // limits, projected damped least squares (Levenberg–Marquardt) on the closest reachable
 // configuration otherwise. Limits are hard.
+// Singular set: ElbowRoll = 0 (ElbowYaw undefined) and ShoulderRoll ± atan(ElbowOffsetY /
+// UpperArmLength) = ±90° (ShoulderPitch undefined); both lie outside NAO's limits, but targets
+// near them are handled with continuity (see IkParams::elbow_singular_band_rad).
 #pragma once
 
 #include <Eigen/Core>

@@ -57,9 +57,13 @@ TEST(ArmRetargeter, TooFastMotionIsSlowedAndReported) {
   EXPECT_GT(tr.slowdown, 1.5);
   EXPECT_GT(tr.duration_s(), 0.5 * 1.5);
   expect_playable(m, tr, 0.02);
-  // Shape is kept: the slowed trajectory, read at scaled times, follows the unslowed source.
-  const TimedTrajectory fine = rt.retarget(frames, 300.0, 0.001);
-  EXPECT_NEAR(tr.angles.back()[0], fine.angles.back()[0], 1e-9);
+  // Slowed just enough: the fastest joint ends up near the target fraction of its limit.
+  const double ratio = velocity_ratio(tr, max_velocities(m, tr.joint_names));
+  EXPECT_GT(ratio, 0.8 * rt.params().velocity_fraction);
+  EXPECT_LE(ratio, 1.0);
+  // Shape kept: the end pose is the same as when the motion is played at its own pace.
+  const TimedTrajectory paced = rt.retarget(frames, 30.0, 0.02);
+  for (std::size_t j = 0; j < tr.joint_names.size(); ++j) EXPECT_NEAR(tr.angles.back()[j], paced.angles.back()[j], 1e-9);
 }
 
 TEST(ArmRetargeter, RandomHumanPosesRespectLimitsAndCollisions) {
