@@ -1,7 +1,21 @@
-# The startle executable. Commands register themselves (server/cli/command_registry.hpp),
-# so every .cpp here is linked directly into the executable, never through a static library
-# (which would drop the unreferenced registration objects).
-file(GLOB_RECURSE STARTLE_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(startle ${STARTLE_SERVER_SOURCES})
-target_link_libraries(startle PRIVATE startle_models startle_core CLI11::CLI11 Boost::headers)
+# The startle executable. Commands register themselves (server/cli/command_registry.hpp), so
+# main.cpp, cli/ and commands/ are linked directly into the executable. Everything else under
+# server/ (HTTP, WebSocket, REST, streams) is an OBJECT library: its objects are all linked into
+# the executable (nothing dropped) and the server tests link the same objects in-process.
+file(GLOB_RECURSE STARTLE_SERVER_ALL CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+set(STARTLE_SERVER_EXE_SOURCES "")
+set(STARTLE_SERVER_LIB_SOURCES "")
+foreach(src ${STARTLE_SERVER_ALL})
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
+  if(rel STREQUAL "main.cpp" OR rel MATCHES "^(commands|cli)/")
+    list(APPEND STARTLE_SERVER_EXE_SOURCES ${src})
+  else()
+    list(APPEND STARTLE_SERVER_LIB_SOURCES ${src})
+  endif()
+endforeach()
+add_library(startle_server OBJECT ${STARTLE_SERVER_LIB_SOURCES})
+target_link_libraries(startle_server PUBLIC startle_models startle_core Boost::headers)
+target_compile_definitions(startle_server PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW)
+add_executable(startle ${STARTLE_SERVER_EXE_SOURCES})
+target_link_libraries(startle PRIVATE startle_server startle_models startle_core CLI11::CLI11 Boost::headers)
 target_compile_definitions(startle PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)

@@ -17,6 +17,10 @@ foreach(area_dir ${STARTLE_TEST_AREAS})
   set(target startle_test_${area})
   add_executable(${target} ${area_sources})
   target_link_libraries(${target} PRIVATE startle_models startle_core GTest::gtest GTest::gtest_main)
+  if(area STREQUAL "server")
+    # In-process server tests use the same HTTP/WebSocket/REST objects as the executable.
+    target_link_libraries(${target} PRIVATE startle_server)
+  endif()
   target_compile_definitions(${target} PRIVATE
     STARTLE_BINARY="$<TARGET_FILE:startle>"
     STARTLE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data"

@@ -1,72 +1,90 @@
-// `startle serve`: load the config, start the HTTP/WebSocket server, run until SIGINT/SIGTERM.
-#include <boost/asio.hpp>
+// `startle serve`: load the config (plus updates saved through the API), start the HTTP/WebSocket
+// server, run until SIGINT/SIGTERM, then shut down gracefully.
+#include <boost/asio/signal_set.hpp>
+#include <fstream>
 #include <iostream>
 #include <memory>
-#include <thread>
+#include <sstream>
 
 #include "core/config/config_loader.hpp"
+#include "core/pipeline/event_bus.hpp"
 #include "core/util/logging.hpp"
+#include <spdlog/spdlog.h>
+#include "server/app/server_app.hpp"
 #include "server/cli/command_registry.hpp"
-#include "server/http/http_server.hpp"
-#include "server/http/static_files.hpp"
 
 namespace {
 
 struct ServeOptions {
   std::string config;
   std::vector<std::string> overrides;
-  int port = 0;
+  int port = -1;
   std::string bind;
 };
 
+// The config file, then the document saved by PUT /api/config in the data dir, then --set.
+startle::config::Config load_serve_config(const ServeOptions& o) {
+  using namespace startle::config;
+  const std::filesystem::path file = o.config.empty() ? default_config_path() : std::filesystem::path(o.config);
+  Config first = load_config(file, o.overrides);
+  const auto saved = std::filesystem::path(first.at("server.data_dir").get<std::string>()) / "config.json";
+  std::ifstream in(saved);
+  if (!in) return first;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  auto saved_doc = nlohmann::json::parse(ss.str(), nullptr, false);
+  std::ifstream base_in(file);
+  std::stringstream base_ss;
+  base_ss << base_in.rdbuf();
+  auto doc = nlohmann::json::parse(base_ss.str(), nullptr, false);
+  if (saved_doc.is_discarded() || !saved_doc.is_object() || doc.is_discarded()) {
+    spdlog::warn("ignoring {}: not a JSON object", saved.string());
+    return first;
+  }
+  doc.merge_patch(saved_doc);
+  for (const auto& a : o.overrides) apply_override(doc, a);
+  Config merged = validate_config(doc, file.string() + " + " + saved.string(), file.parent_path());
+  merged.file = file;
+  return merged;
+}
+
 int serve(const ServeOptions& o) {
   using namespace startle;
-  auto cfg = config::load_config(o.config.empty() ? config::default_config_path() : std::filesystem::path(o.config), o.overrides);
+  auto cfg = load_serve_config(o);
   setup_logging(cfg.at("log.level").get<std::string>(), cfg.at("log.file").get<std::string>());
 
-  server::HttpServerOptions http_options;
-  http_options.bind = o.bind.empty() ? cfg.at("server.bind").get<std::string>() : o.bind;
-  http_options.port = static_cast<unsigned short>(o.port ? o.port : cfg.at("server.port").get<int>());
-  http_options.max_body_bytes = cfg.at("server.max_body_bytes").get<std::size_t>();
+  pipeline::EventBus bus;
+  // The fear module (TrialController) is wired here once core/pipeline provides it; until then
+  // the control and run routes answer 503.
+  server::TrialController* controller = nullptr;
 
-  server::Router router;
-  router.add(server::http::verb::get, "/api/health", [](const server::Request& req, const server::RouteMatch&) {
-    return server::json_response(req, server::http::status::ok, {{"status", "ok"}, {"version", STARTLE_VERSION}});
+  server::ServerAppOptions options;
+  if (!o.bind.empty()) options.bind = o.bind;
+  if (o.port >= 0) options.port = static_cast<unsigned short>(o.port);
+  options.announce = &std::cout;
+  server::ServerApp app(cfg, bus, controller, options);
+
+  boost::asio::io_context signal_io;
+  boost::asio::signal_set signals(signal_io, SIGINT, SIGTERM);
+  int received = 0;
+  signals.async_wait([&](const boost::system::error_code& ec, int sig) {
+    if (!ec) received = sig;
   });
-  auto static_files = std::make_shared<server::StaticFiles>(cfg.at("server.web_root").get<std::string>());
-  router.set_fallback([static_files](const server::Request& req, const server::RouteMatch&) {
-    return static_files->serve(req);
-  });
-
-  boost::asio::io_context ioc;
-  server::HttpServer http(ioc, http_options, router);
-  try {
-    http.start();
-  } catch (const boost::system::system_error& e) {
-    throw std::runtime_error("cannot listen on " + http_options.bind + ":" + std::to_string(http_options.port) +
-                             ": " + e.code().message());
-  }
-  spdlog::info("startle {} listening on http://{}:{}", STARTLE_VERSION, http_options.bind, http.port());
-
-  boost::asio::signal_set signals(ioc, SIGINT, SIGTERM);
-  signals.async_wait([&](const boost::system::error_code&, int sig) {
-    spdlog::info("signal {}: shutting down", sig);
-    http.stop();
-    ioc.stop();
-  });
-
-  const int threads = cfg.at("server.threads").get<int>();
-  std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i) pool.emplace_back([&ioc] { ioc.run(); });
-  ioc.run();
-  for (auto& t : pool) t.join();
+  app.start();
+  spdlog::info("startle {} listening on http://{}:{}", STARTLE_VERSION, app.bind_address(), app.port());
+  // One machine-readable line so scripts and tests can find a port chosen with --port 0.
+  std::cout << "listening on http://" << app.bind_address() << ":" << app.port() << std::endl;
+  signal_io.run();
+  spdlog::info("signal {}: shutting down", received);
+  app.stop();
+  spdlog::info("shutdown complete");
   return 0;
 }
 
 startle::cli::CommandRegistration registration{{"", "serve", "Run the server (default command)", [](CLI::App& app) {
   auto o = std::make_shared<ServeOptions>();
   app.add_option("--config", o->config, "config file (default: config/default.json)")->check(CLI::ExistingFile);
-  app.add_option("--port", o->port, "TCP port (overrides server.port)")->check(CLI::Range(1, 65535));
+  app.add_option("--port", o->port, "TCP port, 0 for any free port (overrides server.port)")->check(CLI::Range(0, 65535));
   app.add_option("--bind", o->bind, "address to bind (overrides server.bind)");
   app.add_option("--set", o->overrides, "override a config value: KEY.PATH=VALUE (repeatable)");
   return [o] { return serve(*o); };

@@ -2,7 +2,10 @@
 
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
 #include <spdlog/spdlog.h>
+
+#include "server/http/http_util.hpp"
 
 namespace startle::server {
 namespace beast = boost::beast;
@@ -21,8 +24,8 @@ void fail(beast::error_code ec, const char* what) {
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(tcp::socket&& socket, const Router& router, std::size_t max_body)
-      : stream_(std::move(socket)), router_(router), max_body_(max_body) {}
+  Session(tcp::socket&& socket, const Router& router, const HttpServerOptions& options)
+      : stream_(std::move(socket)), router_(router), options_(options) {}
 
   void run() {
     asio::dispatch(stream_.get_executor(), beast::bind_front_handler(&Session::do_read, shared_from_this()));
@@ -31,24 +34,53 @@ class Session : public std::enable_shared_from_this<Session> {
  private:
   void do_read() {
     parser_.emplace();
-    parser_->body_limit(max_body_);
-    parser_->header_limit(64 * 1024);
-    stream_.expires_after(std::chrono::seconds(60));
+    parser_->body_limit(options_.max_body_bytes);
+    parser_->header_limit(static_cast<std::uint32_t>(options_.max_header_bytes));
+    stream_.expires_after(options_.request_timeout);
     beast::http::async_read(stream_, buffer_, *parser_,
                             beast::bind_front_handler(&Session::on_read, shared_from_this()));
   }
 
+  // A request we cannot even parse still gets a JSON error; then the connection closes because
+  // the rest of the stream cannot be trusted.
+  void reject(beast::http::status status, const std::string& message, nlohmann::json detail = nullptr) {
+    Request req;
+    req.version(11);
+    req.keep_alive(false);
+    Response res = error_response(req, status, message, detail);
+    res.keep_alive(false);
+    send(std::move(res));
+  }
+
   void on_read(beast::error_code ec, std::size_t) {
-    if (ec == beast::http::error::body_limit) {
-      Request req;
-      req.version(11);
-      req.keep_alive(false);
-      send(error_response(req, beast::http::status::payload_too_large, "request body too large",
-                          {{"limit_bytes", max_body_}}));
-      return;
-    }
+    if (ec == beast::http::error::body_limit)
+      return reject(beast::http::status::payload_too_large, "request body too large",
+                    {{"limit_bytes", options_.max_body_bytes}});
+    if (ec == beast::http::error::header_limit)
+      return reject(beast::http::status::request_header_fields_too_large, "request header too large",
+                    {{"limit_bytes", options_.max_header_bytes}});
+    if (ec == beast::http::error::end_of_stream || ec == asio::error::eof || ec == beast::error::timeout ||
+        ec == asio::error::operation_aborted || ec == asio::error::connection_reset)
+      return fail(ec, "read");
+    if (ec && ec.category() == beast::http::make_error_code(beast::http::error::bad_target).category())
+      return reject(beast::http::status::bad_request, "malformed HTTP request", ec.message());
     if (ec) return fail(ec, "read");
     Request req = parser_->release();
+    if (beast::websocket::is_upgrade(req)) {
+      if (!options_.upgrade || target_path(req) != options_.upgrade_path) {
+        send(error_response(req, beast::http::status::not_found, "no WebSocket endpoint here",
+                            {{"path", std::string(target_path(req))}}));
+        return;
+      }
+      if (auto rejection = options_.upgrade->check_upgrade(req)) {
+        rejection->keep_alive(false);
+        send(std::move(*rejection));
+        return;
+      }
+      stream_.expires_never();
+      options_.upgrade->accept_upgrade(stream_.release_socket(), std::move(req));
+      return;
+    }
     send(router_.dispatch(req));
   }
 
@@ -62,17 +94,34 @@ class Session : public std::enable_shared_from_this<Session> {
                                if (close) {
                                  beast::error_code ignored;
                                  self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+                                 self->drain();
                                  return;
                                }
                                self->do_read();
                              });
   }
 
+  // After refusing a request we half-close and discard what the client still sends (an
+  // oversized body) for a short while: closing with unread data would reset the connection
+  // and could destroy our error response before the client reads it.
+  void drain() {
+    if (drain_buffer_.empty()) {  // first call: one deadline for the whole drain
+      stream_.expires_after(std::chrono::seconds(2));
+      drain_buffer_.resize(16 * 1024);
+    }
+    stream_.async_read_some(asio::buffer(drain_buffer_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+      self->drained_ += n;
+      if (!ec && self->drained_ < (64u << 20)) self->drain();
+    });
+  }
+
   beast::tcp_stream stream_;
+  std::vector<char> drain_buffer_;
+  std::size_t drained_ = 0;
   beast::flat_buffer buffer_;
   std::optional<beast::http::request_parser<beast::http::string_body>> parser_;
   const Router& router_;
-  std::size_t max_body_;
+  HttpServerOptions options_;  // a copy: a session may outlive the listener during shutdown
 };
 
 }  // namespace
@@ -109,7 +158,7 @@ class HttpServer::Listener : public std::enable_shared_from_this<HttpServer::Lis
   void on_accept(beast::error_code ec, tcp::socket socket) {
     if (ec == asio::error::operation_aborted) return;
     if (ec) fail(ec, "accept");
-    else std::make_shared<Session>(std::move(socket), router_, options_.max_body_bytes)->run();
+    else std::make_shared<Session>(std::move(socket), router_, options_)->run();
     if (acceptor_.is_open()) do_accept();
   }
 

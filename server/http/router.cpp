@@ -1,5 +1,7 @@
 #include "server/http/router.hpp"
 
+#include "server/http/http_util.hpp"
+
 #include <spdlog/spdlog.h>
 
 namespace startle::server {
@@ -23,7 +25,10 @@ bool match(const std::vector<std::string>& pattern, const std::vector<std::strin
   if (pattern.size() != path.size()) return false;
   for (size_t i = 0; i < pattern.size(); ++i) {
     const auto& p = pattern[i];
-    if (p.size() > 2 && p.front() == '{' && p.back() == '}') params[p.substr(1, p.size() - 2)] = path[i];
+    if (p.size() > 2 && p.front() == '{' && p.back() == '}') {
+      // Captures are percent-decoded; a malformed escape is kept verbatim for the handler to refuse.
+      params[p.substr(1, p.size() - 2)] = percent_decode(path[i]).value_or(path[i]);
+    }
     else if (p != path[i]) return false;
   }
   return true;

@@ -1,8 +1,9 @@
 #include "server/http/static_files.hpp"
 
-#include <fstream>
 #include <map>
-#include <sstream>
+
+#include "server/http/file_response.hpp"
+#include "server/http/http_util.hpp"
 
 namespace startle::server {
 namespace fs = std::filesystem;
@@ -24,35 +25,13 @@ std::string mime_type_for(const fs::path& file) {
 
 StaticFiles::StaticFiles(fs::path root) : root_(fs::weakly_canonical(std::move(root))) {}
 
-namespace {
-
-std::string percent_decode(std::string_view s, bool& ok) {
-  std::string out;
-  ok = true;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%') {
-      if (i + 2 >= s.size() || !std::isxdigit(static_cast<unsigned char>(s[i + 1])) ||
-          !std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
-        ok = false;
-        return {};
-      }
-      out.push_back(static_cast<char>(std::stoi(std::string(s.substr(i + 1, 2)), nullptr, 16)));
-      i += 2;
-    } else {
-      out.push_back(s[i]);
-    }
-  }
-  return out;
-}
-
-}  // namespace
 
 Response StaticFiles::serve(const Request& req) const {
   std::string_view target = req.target();
   target = target.substr(0, target.find('?'));
-  bool ok = false;
-  const std::string path = percent_decode(target, ok);
-  if (!ok || path.empty() || path[0] != '/' || path.find('\0') != std::string::npos)
+  const auto decoded = percent_decode(target);
+  const std::string path = decoded.value_or("");
+  if (!decoded || path.empty() || path[0] != '/' || path.find('\0') != std::string::npos)
     return error_response(req, http::status::bad_request, "bad path");
   for (const auto& part : fs::path(path))
     if (part == "..") return error_response(req, http::status::bad_request, "path traversal is not allowed");
@@ -67,27 +46,7 @@ Response StaticFiles::serve(const Request& req) const {
   if (!fs::is_regular_file(canonical, ec))
     return error_response(req, http::status::not_found, "no such file", {{"path", path}});
 
-  const auto size = fs::file_size(canonical, ec);
-  const auto mtime = fs::last_write_time(canonical, ec).time_since_epoch().count();
-  std::ostringstream etag;
-  etag << '"' << std::hex << size << '-' << mtime << '"';
-  if (req[http::field::if_none_match] == etag.str()) {
-    Response res{http::status::not_modified, req.version()};
-    res.set(http::field::etag, etag.str());
-    res.keep_alive(req.keep_alive());
-    return res;
-  }
-  std::ifstream in(canonical, std::ios::binary);
-  std::ostringstream body;
-  body << in.rdbuf();
-  Response res{http::status::ok, req.version()};
-  res.set(http::field::content_type, mime_type_for(canonical));
-  res.set(http::field::etag, etag.str());
-  res.set(http::field::cache_control, "no-cache");
-  res.keep_alive(req.keep_alive());
-  res.body() = body.str();
-  res.prepare_payload();
-  return res;
+  return file_response(req, canonical, mime_type_for(canonical));
 }
 
 }  // namespace startle::server

@@ -1,5 +1,5 @@
-// Serves the built dashboard (web/dist) read-only: MIME types, ETag / If-None-Match, no path
-// traversal, index.html for directories.
+// Serves the built dashboard (web/dist) read-only: MIME types, ETag / If-None-Match, byte
+// ranges, no path traversal, index.html for directories.
 #pragma once
 #include <filesystem>
 
