@@ -17,7 +17,12 @@ set(STARTLE_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,u
 add_library(startle_flags INTERFACE)
 target_compile_options(startle_flags INTERFACE -Wall -Wextra -Wpedantic)
 if(STARTLE_WERROR)
-  target_compile_options(startle_flags INTERFACE -Werror)
+  # GCC 12's flow-based warnings (maybe-uninitialized, array-bounds, stringop-*) change with
+  # the optimisation level and fire falsely inside sanitizer-instrumented Eigen/OpenCV/Beast
+  # templates; they stay visible as warnings but do not fail the build.
+  target_compile_options(startle_flags INTERFACE -Werror -Wno-error=maybe-uninitialized
+    -Wno-error=array-bounds -Wno-error=stringop-overflow -Wno-error=stringop-overread
+    -Wno-error=null-dereference -Wno-error=free-nonheap-object)
 endif()
 if(STARTLE_SANITIZE)
   target_compile_options(startle_flags INTERFACE -fsanitize=${STARTLE_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
