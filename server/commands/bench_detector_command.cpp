@@ -9,17 +9,17 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "models/detector/model_selection.hpp"
 #include "models/detector/opencv_detector.hpp"
 #include "core/util/logging.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/detector_options.hpp"
 #include "server/cli/json_output.hpp"
 
 namespace {
 
 struct BenchOptions {
-  startle::detector::ModelSelection model;
-  std::string model_path, classes, weights, image;
+  startle::cli::DetectorModelOptions model;
+  std::string image;
   int runs = 20, warmup = 3;
   bool json = false;
 };
@@ -27,16 +27,7 @@ struct BenchOptions {
 int run_bench(const BenchOptions& o) {
   using namespace startle;
   setup_logging("info", "");  // logs to stderr: stdout ends with the result
-  detector::ModelSelection sel = o.model;
-  sel.model = o.model_path.empty() ? detector::default_detector_sidecar() : std::filesystem::path(o.model_path);
-  sel.classes = o.classes;
-  sel.weights = o.weights;
-  detector::DetectorSpec spec;
-  try {
-    spec = detector::resolve_model_selection(sel);
-  } catch (const std::invalid_argument& e) {
-    throw cli::UsageError(e.what());
-  }
+  const auto spec = cli::resolve_detector_options(o.model, detector::default_detector_sidecar());
   cv::Mat image;
   std::string image_path = o.image;
   if (image_path.empty() && std::filesystem::exists("/usr/share/darknet/data/dog.jpg")) image_path = "/usr/share/darknet/data/dog.jpg";
@@ -76,11 +67,8 @@ const startle::cli::CommandRegistration registration{
     {"bench", "detector", "Median ms/image of a detector (default: the offline NanoDet)",
      [](CLI::App& app) {
        auto o = std::make_shared<BenchOptions>();
-       app.add_option("--model", o->model_path, "detector sidecar .json (default models/detector/nanodet/nanodet.json) or bare model file");
-       app.add_option("--format", o->model.format, "yolov5|yolov8|darknet|nanodet|fastestdet (bare model file)");
-       app.add_option("--classes", o->classes, "class names file (bare model file)");
-       app.add_option("--size", o->model.size, "square input size (bare model file)");
-       app.add_option("--weights", o->weights, "Darknet .weights (with --format darknet)");
+       startle::cli::add_detector_model_options(
+           app, o->model, "detector sidecar .json (default models/detector/nanodet/nanodet.json) or bare model file", false);
        app.add_option("--image", o->image, "image to run on (default: darknet's dog.jpg)");
        app.add_option("--runs", o->runs, "timed runs (median reported)")->check(CLI::Range(1, 100000));
        app.add_option("--warmup", o->warmup, "untimed warm-up runs")->check(CLI::Range(0, 1000));

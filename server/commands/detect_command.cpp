@@ -4,16 +4,15 @@
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
-#include "models/detector/model_selection.hpp"
 #include "models/detector/opencv_detector.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/detector_options.hpp"
 #include "server/cli/json_output.hpp"
 
 namespace {
 
 struct DetectOptions {
-  startle::detector::ModelSelection model;
-  std::string model_path, classes, weights;
+  startle::cli::DetectorModelOptions model;
   std::vector<std::string> images;
   double confidence = -1;
   bool json = false;
@@ -21,16 +20,7 @@ struct DetectOptions {
 
 int run_detect(const DetectOptions& o) {
   using namespace startle;
-  detector::ModelSelection sel = o.model;
-  sel.model = o.model_path;
-  sel.classes = o.classes;
-  sel.weights = o.weights;
-  detector::DetectorSpec spec;
-  try {
-    spec = detector::resolve_model_selection(sel);
-  } catch (const std::invalid_argument& e) {
-    throw cli::UsageError(e.what());
-  }
+  auto spec = cli::resolve_detector_options(o.model);
   if (o.confidence >= 0) spec.confidence_threshold = static_cast<float>(o.confidence);
   const auto det = detector::make_detector(spec);
   nlohmann::json results = nlohmann::json::array();
@@ -50,12 +40,8 @@ const startle::cli::CommandRegistration registration{
     {"", "detect", "Detect objects in images with a detector model",
      [](CLI::App& app) {
        auto o = std::make_shared<DetectOptions>();
-       app.add_option("--model", o->model_path, "detector sidecar .json, or a bare .onnx/.cfg with --format")->required();
+       startle::cli::add_detector_model_options(app, o->model, "detector sidecar .json, or a bare .onnx/.cfg with --format", true);
        app.add_option("images", o->images, "image files")->required();
-       app.add_option("--format", o->model.format, "yolov5|yolov8|darknet|nanodet|fastestdet (bare model file)");
-       app.add_option("--classes", o->classes, "class names file (bare model file)");
-       app.add_option("--size", o->model.size, "square input size (bare model file)");
-       app.add_option("--weights", o->weights, "Darknet .weights (with --format darknet)");
        app.add_option("--conf", o->confidence, "confidence threshold (default: the model's)")->check(CLI::Range(0.0, 1.0));
        startle::cli::add_json_flag(app, o->json);
        return [o] { return run_detect(*o); };

@@ -10,18 +10,18 @@
 #include <stdexcept>
 
 #include "models/detector/detection_eval.hpp"
-#include "models/detector/model_selection.hpp"
 #include "models/detector/opencv_detector.hpp"
 #include "models/detector/yolo_labels.hpp"
 #include "core/util/logging.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/detector_options.hpp"
 #include "server/cli/json_output.hpp"
 
 namespace {
 
 struct EvalOptions {
-  startle::detector::ModelSelection model;
-  std::string model_path, classes, weights, images, labels, label_classes;
+  startle::cli::DetectorModelOptions model;
+  std::string images, labels, label_classes;
   double confidence = 0.001;  // COCO evaluates nearly every box
   bool json = false;
 };
@@ -37,16 +37,7 @@ int run_eval(const EvalOptions& o) {
   using namespace startle;
   setup_logging("info", "");  // logs to stderr: stdout ends with the result
   namespace fs = std::filesystem;
-  detector::ModelSelection sel = o.model;
-  sel.model = o.model_path;
-  sel.classes = o.classes;
-  sel.weights = o.weights;
-  detector::DetectorSpec spec;
-  try {
-    spec = detector::resolve_model_selection(sel);
-  } catch (const std::invalid_argument& e) {
-    throw cli::UsageError(e.what());
-  }
+  auto spec = cli::resolve_detector_options(o.model);
   spec.confidence_threshold = static_cast<float>(o.confidence);
   spec.cross_class_iou = 0;
 
@@ -94,14 +85,10 @@ const startle::cli::CommandRegistration registration{
     {"eval", "detector", "COCO-style mAP50 / mAP50-95 of a detector on YOLO-labelled images",
      [](CLI::App& app) {
        auto o = std::make_shared<EvalOptions>();
-       app.add_option("--model", o->model_path, "detector sidecar .json, or a bare .onnx/.cfg with --format")->required();
+       startle::cli::add_detector_model_options(app, o->model, "detector sidecar .json, or a bare .onnx/.cfg with --format", true);
        app.add_option("--images", o->images, "folder of images")->required();
        app.add_option("--labels", o->labels, "folder of YOLO label files <image stem>.txt")->required();
        app.add_option("--label-classes", o->label_classes, "class names of the label ids (default: classes.txt beside/above --labels, else the model's)");
-       app.add_option("--format", o->model.format, "yolov5|yolov8|darknet|nanodet|fastestdet (bare model file)");
-       app.add_option("--classes", o->classes, "class names file (bare model file)");
-       app.add_option("--size", o->model.size, "square input size (bare model file)");
-       app.add_option("--weights", o->weights, "Darknet .weights (with --format darknet)");
        app.add_option("--conf", o->confidence, "confidence threshold for the ranked detections (default 0.001)")->check(CLI::Range(0.0, 1.0));
        startle::cli::add_json_flag(app, o->json);
        return [o] { return run_eval(*o); };
