@@ -46,6 +46,8 @@ AudioSettings audio_settings_from_json(const nlohmann::json& s) {
     take(o, "refractory_s", w.onset.refractory_s);
     take(o, "floor_window_s", w.onset.floor_window_s);
     take(o, "floor_percentile", w.onset.floor_percentile);
+    take(o, "emerge_db", w.onset.emerge_db);
+    take(o, "refine_window_s", w.onset.refine_window_s);
   }
   if (s.contains("doa")) {
     const auto& d = s.at("doa");

@@ -49,8 +49,10 @@ std::size_t main_onset_sample(const std::vector<float>& mono, int sample_rate, d
 
 namespace startle::audio {
 
-std::size_t loud_onset_sample(const std::vector<float>& x, int rate, double background_dbfs, double loud_db) {
+std::size_t loud_onset_sample(const std::vector<float>& x, int rate, double background_dbfs, double loud_db, double emerge_db,
+                              double max_gap_s) {
   if (x.empty() || rate <= 0) throw AudioError("loud_onset_sample: empty signal");
+  if (!(max_gap_s >= 0 && max_gap_s <= 1)) throw AudioError("loud_onset_sample: max_gap_s must be in [0, 1]");
   const double floor_power = std::pow(10.0, background_dbfs / 10.0);
   const auto frame = static_cast<std::size_t>(std::max(1, rate / 200));
   const auto half = static_cast<long>(std::max(1, rate / 2000));
@@ -67,8 +69,20 @@ std::size_t loud_onset_sample(const std::vector<float>& x, int rate, double back
   if (f + frame > x.size()) return x.size();
   auto t = static_cast<long>(f);
   while (t + 1 < static_cast<long>(f + frame) && env(t) < loud) ++t;
-  while (t > 0 && env(t - 1) >= floor_power * std::pow(10.0, 0.5)) --t;
-  return static_cast<std::size_t>(t);
+  // Back over the run above the emergence level; dips below it shorter than max_gap (the
+  // envelope of a rough sound flickers) do not end the run.
+  const double emerge = floor_power * std::pow(10.0, emerge_db / 10.0);
+  const auto max_gap = static_cast<long>(std::lround(max_gap_s * rate));
+  long start = t;
+  for (long i = t - 1, below = 0; i >= 0; --i) {
+    if (env(i) >= emerge) {
+      start = i;
+      below = 0;
+    } else if (++below > max_gap) {
+      break;
+    }
+  }
+  return static_cast<std::size_t>(start);
 }
 
 }  // namespace startle::audio

@@ -25,9 +25,12 @@ std::size_t main_onset_sample(const std::vector<float>& mono, int sample_rate, d
 namespace startle::audio {
 
 // Ground-truth onset of a clean (noise-free) sound that will sit on a background of
-// `background_dbfs` RMS: the first 5 ms frame at least `loud_db` above the background, then
-// back along the 1 ms power envelope to where the sound emerged 5 dB above the background.
-// Returns mono.size() if the sound never gets that loud.
-std::size_t loud_onset_sample(const std::vector<float>& mono, int sample_rate, double background_dbfs, double loud_db);
+// `background_dbfs` RMS: the first 5 ms frame (frames aligned to sample 0) at least `loud_db`
+// above the background, then back along the centred 1 ms power envelope, from that frame's
+// first loud sample, to where the sound emerged `emerge_db` above the background (dips below
+// that level shorter than `max_gap_s` do not end the sound). Returns mono.size() if the sound
+// never gets that loud.
+std::size_t loud_onset_sample(const std::vector<float>& mono, int sample_rate, double background_dbfs, double loud_db,
+                              double emerge_db = 5.0, double max_gap_s = 0.001);
 
 }  // namespace startle::audio

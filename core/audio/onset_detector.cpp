@@ -18,6 +18,8 @@ void check(const OnsetConfig& c) {
   if (!(c.refractory_s >= 0 && c.refractory_s <= 60)) throw AudioError("onset: refractory_s must be in [0, 60]");
   if (!(c.floor_window_s >= 0.1 && c.floor_window_s <= 60)) throw AudioError("onset: floor_window_s must be in [0.1, 60]");
   if (!(c.floor_percentile >= 0 && c.floor_percentile <= 1)) throw AudioError("onset: floor_percentile must be in [0, 1]");
+  if (!(c.emerge_db >= 0 && c.emerge_db <= 40)) throw AudioError("onset: emerge_db must be in [0, 40]");
+  if (!(c.refine_window_s >= c.frame_s && c.refine_window_s <= 1.0)) throw AudioError("onset: refine_window_s must be in [frame_s, 1 s]");
 }
 
 double to_db(double power) { return 10.0 * std::log10(power + 1e-20); }
@@ -50,6 +52,9 @@ void OnsetDetector::reset() {
   recent_.clear();
   recent_levels_.clear();
   floor_levels_.clear();
+  floor_powers_.clear();
+  floor_power_sum_ = 0;
+  frames_since_resum_ = 0;
   refractory_until_ = 0;
   have_triggered_ = false;
 }
@@ -73,57 +78,79 @@ std::vector<Onset> OnsetDetector::push(const float* samples, std::size_t count) 
   return found_;
 }
 
+double OnsetDetector::mean_floor_power() const {
+  if (floor_powers_.empty()) return 0.0;
+  return std::max(0.0, floor_power_sum_) / static_cast<double>(floor_powers_.size());
+}
+
+// The onset is the change point of the 1 ms power envelope against the emergence level E:
+// the t maximising S(t) = Σ_{n=t}^{end} clamp(10·log10(env[n] / E), ±6 dB). Walking back over
+// the sound adds evidence, over background it removes it, so one noisy sample on either side
+// of E moves the answer by a sample, not by the length of the run (as a first-crossing
+// search would).
+std::size_t OnsetDetector::refine(double floor_power) const {
+  const std::vector<float> buf(recent_.begin(), recent_.end());
+  const auto half = static_cast<long>(std::max(1, config_.sample_rate / 2000));
+  const auto n = static_cast<long>(buf.size());
+  std::vector<double> cum(buf.size() + 1, 0.0);
+  for (std::size_t i = 0; i < buf.size(); ++i) cum[i + 1] = cum[i] + double(buf[i]) * buf[i];
+  // The sound is E above the floor when the mix is floor·(1 + 10^(emerge/10)).
+  const double emerge = std::max(floor_power, 1e-14) * (1.0 + std::pow(10.0, config_.emerge_db / 10.0));
+  const auto search = std::min(n, static_cast<long>(std::lround(config_.refine_window_s * config_.sample_rate)) + static_cast<long>(frame_len_));
+  double s = 0, best = -1e300;
+  long best_t = n - 1;
+  for (long i = n - 1; i >= n - search; --i) {
+    const long a = std::max(0L, i - half), b = std::min(n, i + half + 1);
+    const double env = (cum[static_cast<std::size_t>(b)] - cum[static_cast<std::size_t>(a)]) / static_cast<double>(b - a);
+    s += std::clamp(10.0 * std::log10(env / emerge + 1e-30), -6.0, 6.0);
+    if (s > best) best = s, best_t = i;
+  }
+  return static_cast<std::size_t>(best_t);
+}
+
 void OnsetDetector::process_frame() {
   double p = 0;
   for (float v : partial_) p += double(v) * v;
-  const double level = to_db(p / static_cast<double>(frame_len_));
+  p /= static_cast<double>(frame_len_);
+  const double level = to_db(p);
   const std::size_t frame_start = seen_;
   for (float v : partial_) recent_.push_back(v);
   seen_ += frame_len_;
   partial_.clear();
-  const auto rise_frames = static_cast<std::size_t>(std::ceil(config_.rise_window_s / config_.frame_s));
-  const std::size_t keep = (rise_frames + 2) * frame_len_;
+  const auto rise_frames = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(config_.rise_window_s / config_.frame_s)));
+  const std::size_t keep = static_cast<std::size_t>(std::lround(config_.refine_window_s * config_.sample_rate)) + 2 * frame_len_;
   while (recent_.size() > keep) recent_.pop_front();
 
   const double floor = noise_floor_dbfs();
+  // The background power the sound is measured against: the mean frame power (what an RMS
+  // level meter calls the background), capped 6 dB above the low percentile so that a slow,
+  // loud sound that has crept into the history does not become the reference.
+  const double floor_power = std::min(mean_floor_power(), std::pow(10.0, (floor + 6.0) / 10.0));
   const bool in_refractory = have_triggered_ && frame_start < refractory_until_;
   double quietest = level;
   for (double l : recent_levels_) quietest = std::min(quietest, l);
-  const bool loud = level >= config_.threshold_dbfs;
-  const bool above_floor = level - floor >= config_.rise_db;
-  const bool sudden = !recent_levels_.empty() && level - quietest >= config_.rise_db;
-
-  if (!in_refractory && loud && above_floor && sudden) {
-    // Refine on a centred 1 ms power envelope: the onset is the start of the run of samples,
-    // ending at this frame's loudest point, that stays ≥ 6 dB above the typical background.
-    const std::vector<float> buf(recent_.begin(), recent_.end());
-    const auto half = static_cast<long>(std::max(1, config_.sample_rate / 2000));
-    std::vector<double> env(buf.size());
-    std::vector<double> cum(buf.size() + 1, 0.0);
-    for (std::size_t i = 0; i < buf.size(); ++i) cum[i + 1] = cum[i] + double(buf[i]) * buf[i];
-    for (long i = 0; i < static_cast<long>(buf.size()); ++i) {
-      const long a = std::max(0L, i - half), b = std::min(static_cast<long>(buf.size()), i + half + 1);
-      env[static_cast<std::size_t>(i)] = (cum[static_cast<std::size_t>(b)] - cum[static_cast<std::size_t>(a)]) / static_cast<double>(b - a);
+  // The sound's own level: what the frame adds to the background.
+  const double sound_level = to_db(std::max(0.0, p - floor_power));
+  const bool loud = sound_level >= config_.threshold_dbfs;
+  const bool above_floor = level - to_db(floor_power) >= config_.rise_db;
+  // Sudden: the level rose rise_db within the rise window — counted from the sample where the
+  // sound emerged from the floor, or (a jump from a steady level above the floor, e.g. over a
+  // murmur) above the quietest frame of the window.
+  if (!in_refractory && loud && above_floor && !recent_levels_.empty()) {
+    const std::size_t buf_origin = seen_ - recent_.size();
+    const auto window = static_cast<std::size_t>(std::lround(config_.rise_window_s * config_.sample_rate));
+    std::size_t start = buf_origin + refine(floor_power);
+    bool sudden = frame_start <= start + window;
+    if (!sudden && level - quietest >= config_.rise_db) {
+      // Where the sound left the level it jumped from.
+      start = buf_origin + refine(std::max(floor_power, std::pow(10.0, quietest / 10.0)));
+      sudden = true;
     }
-    // Against the median of the background (not the low percentile used for triggering), so
-    // ordinary background fluctuations do not extend the walk back.
-    std::vector<double> hist(floor_levels_.begin(), floor_levels_.end());
-    double typical = floor;
-    if (!hist.empty()) {
-      std::nth_element(hist.begin(), hist.begin() + static_cast<long>(hist.size() / 2), hist.end());
-      typical = std::max(floor, hist[hist.size() / 2]);
+    if (sudden) {
+      found_.push_back({start, seen_, level, floor});
+      have_triggered_ = true;
+      refractory_until_ = start + static_cast<std::size_t>(config_.refractory_s * config_.sample_rate);
     }
-    const double thr = std::pow(10.0, (typical + 6.0) / 10.0);
-    const std::size_t frame_off = buf.size() - frame_len_;
-    std::size_t peak = frame_off;
-    for (std::size_t i = frame_off; i < buf.size(); ++i)
-      if (env[i] > env[peak]) peak = i;
-    std::size_t start = peak;
-    while (start > 0 && env[start - 1] >= thr) --start;
-    const std::size_t buf_origin = seen_ - buf.size();
-    found_.push_back({buf_origin + start, level, floor});
-    have_triggered_ = true;
-    refractory_until_ = buf_origin + start + static_cast<std::size_t>(config_.refractory_s * config_.sample_rate);
   }
 
   recent_levels_.push_back(level);
@@ -131,8 +158,20 @@ void OnsetDetector::process_frame() {
   // The floor is frozen during events so a long loud sound does not become "background".
   if (!(have_triggered_ && frame_start < refractory_until_)) {
     floor_levels_.push_back(level);
+    floor_powers_.push_back(p);
+    floor_power_sum_ += p;
     const auto max_frames = static_cast<std::size_t>(config_.floor_window_s / config_.frame_s);
-    while (floor_levels_.size() > max_frames) floor_levels_.pop_front();
+    while (floor_levels_.size() > max_frames) {
+      floor_levels_.pop_front();
+      floor_power_sum_ -= floor_powers_.front();
+      floor_powers_.pop_front();
+    }
+    // Re-sum now and then so rounding in the running sum cannot accumulate.
+    if (++frames_since_resum_ >= 4096) {
+      floor_power_sum_ = 0;
+      for (double q : floor_powers_) floor_power_sum_ += q;
+      frames_since_resum_ = 0;
+    }
   }
 }
 

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "core/audio/audio_settings.hpp"
+#include "core/audio/clip_dataset.hpp"
 #include "core/audio/mic_array_simulator.hpp"
 #include "core/audio/noise_suppressor.hpp"
 #include "core/audio/onset_detector.hpp"
@@ -51,9 +52,7 @@ TEST(OnsetDetector, SampleAccurateOnsetAnyBlockSize) {
   }
 }
 
-// DISABLED (known failure, issue #3): the slow 2 s fade-in currently triggers the detector,
-// so "loud but not sudden" is not rejected yet; see the issue's closing note.
-TEST(OnsetDetector, DISABLED_NeedsLoudAndSudden) {
+TEST(OnsetDetector, NeedsLoudAndSudden) {
   // Loud but slow: a 2 s linear fade-in to −20 dBFS never rises 10 dB within 50 ms... except
   // at its very start, where it is still far below the absolute threshold.
   std::vector<float> slow = noise(80000, db_to_amp(-60), 3);
@@ -72,6 +71,91 @@ TEST(OnsetDetector, DISABLED_NeedsLoudAndSudden) {
   EXPECT_EQ(d3.push(quiet).size(), 1u);
 }
 
+// Sensitivity is monotonic: the mapped threshold and rise both fall, and on a fixed set of
+// bursts (spaced beyond the refractory time, levels −70…−20 dBFS, attacks 0…60 ms) every burst
+// found at one sensitivity is found at every higher one.
+TEST(OnsetDetector, SensitivityIsMonotonic) {
+  const std::size_t spacing = 4 * 16000, n_bursts = 12;
+  auto s = noise(spacing * (n_bursts + 1), db_to_amp(-72), 21);
+  std::vector<std::size_t> starts;
+  for (std::size_t b = 0; b < n_bursts; ++b) {
+    const std::size_t at = spacing * (b + 1) - 16000;
+    const double level = -70 + 50.0 * static_cast<double>(b % 6) / 5.0;
+    const double attack = 0.012 * static_cast<double>(b / 6 * 5);  // 0 or 60 ms linear attack
+    const auto burst = noise(8000, db_to_amp(level), 100 + static_cast<unsigned>(b));
+    for (std::size_t i = 0; i < burst.size(); ++i) {
+      const double ramp = attack > 0 ? std::min(1.0, static_cast<double>(i) / (attack * 16000)) : 1.0;
+      s[at + i] += static_cast<float>(ramp) * burst[i];
+    }
+    starts.push_back(at);
+  }
+  std::vector<std::vector<bool>> found;
+  double last_thr = 1e9, last_rise = 1e9;
+  for (double sens = 0.0; sens <= 1.0001; sens += 0.1) {
+    const OnsetConfig c = apply_sensitivity(OnsetConfig{}, sens);
+    EXPECT_LT(c.threshold_dbfs, last_thr);
+    EXPECT_LT(c.rise_db, last_rise);
+    last_thr = c.threshold_dbfs, last_rise = c.rise_db;
+    OnsetDetector d(c);
+    std::vector<bool> hit(n_bursts, false);
+    for (const Onset& o : d.push(s))
+      for (std::size_t b = 0; b < n_bursts; ++b)
+        if (o.sample + 800 >= starts[b] && o.sample < starts[b] + 8000) hit[b] = true;
+    found.push_back(hit);
+  }
+  for (std::size_t k = 1; k < found.size(); ++k)
+    for (std::size_t b = 0; b < n_bursts; ++b) EXPECT_TRUE(!found[k - 1][b] || found[k][b]) << "burst " << b << " lost at step " << k;
+  const auto count = [](const std::vector<bool>& v) { return std::count(v.begin(), v.end(), true); };
+  EXPECT_LT(count(found.front()), count(found.back()));  // the range actually matters
+  EXPECT_GE(count(found.back()), 8);
+}
+
+// The refined onset of sounds with a sharp and with a 20 ms exponential attack, against the
+// truth computed independently on the clean signal (loud_onset_sample).
+TEST(OnsetDetector, RefinedOnsetMatchesCleanTruth) {
+  for (double attack_s : {0.0, 0.02}) {
+    for (unsigned seed = 0; seed < 4; ++seed) {
+      const std::size_t at = 40000 + 13 * seed;
+      std::vector<float> clean(64000, 0.0f);
+      const auto b = noise(clean.size() - at, db_to_amp(-25), 300 + seed);
+      for (std::size_t i = 0; i < b.size(); ++i) {
+        const double t = static_cast<double>(i) / 16000;
+        const double g = attack_s > 0 ? std::pow(10.0, std::max(-40.0, -40.0 * (1 - t / attack_s)) / 20.0) : 1.0;
+        clean[at + i] = static_cast<float>(g * b[i]);
+      }
+      const std::size_t truth = loud_onset_sample(clean, 16000, -60, 15, 5);
+      auto mix = noise(clean.size(), db_to_amp(-60), 400 + seed);
+      for (std::size_t i = 0; i < mix.size(); ++i) mix[i] += clean[i];
+      OnsetDetector d(OnsetConfig{});
+      const auto found = d.push(mix);
+      ASSERT_EQ(found.size(), 1u) << "attack " << attack_s << " seed " << seed;
+      EXPECT_NEAR(static_cast<double>(found[0].sample), static_cast<double>(truth), 0.003 * 16000) << "attack " << attack_s;
+      EXPECT_GE(found[0].trigger_sample, found[0].sample);
+    }
+  }
+}
+
+TEST(LoudOnsetSample, TruthFromCleanEnvelope) {
+  // Silence, then a −30 dBFS tone at 1000: onset there (to the 1 ms envelope's half width).
+  std::vector<float> x(16000, 0.0f);
+  for (std::size_t i = 1000; i < 3000; ++i) x[i] = db_to_amp(-27) * static_cast<float>(std::sin(0.7 * static_cast<double>(i)));
+  EXPECT_NEAR(static_cast<double>(loud_onset_sample(x, 16000, -60, 15, 5)), 1000.0, 9.0);
+  // A −50 dBFS precursor (10 dB above the −60 background) 0.5 ms before, separated by a 0.5 ms
+  // gap: bridged (shorter than 1 ms); with a 20 ms gap: not part of the sound.
+  auto y = x;
+  for (std::size_t i = 500; i < 992; ++i) y[i] = db_to_amp(-47) * static_cast<float>(std::sin(0.7 * static_cast<double>(i)));
+  EXPECT_LT(loud_onset_sample(y, 16000, -60, 15, 5, 0.0), 990u);  // the envelope smears the short gap
+  auto z = x;
+  for (std::size_t i = 500; i < 680; ++i) z[i] = db_to_amp(-47) * static_cast<float>(std::sin(0.7 * static_cast<double>(i)));
+  EXPECT_NEAR(static_cast<double>(loud_onset_sample(z, 16000, -60, 15, 5)), 1000.0, 9.0);
+  EXPECT_NEAR(static_cast<double>(loud_onset_sample(z, 16000, -60, 15, 5, 0.03)), 500.0, 9.0);
+  // Never loud: returns the size; bad input throws.
+  EXPECT_EQ(loud_onset_sample(std::vector<float>(800, 1e-4f), 16000, -60, 15, 5), 800u);
+  EXPECT_THROW(loud_onset_sample({}, 16000, -60, 15), AudioError);
+  EXPECT_THROW(loud_onset_sample(x, 0, -60, 15), AudioError);
+  EXPECT_THROW(loud_onset_sample(x, 16000, -60, 15, 5, -1), AudioError);
+}
+
 TEST(OnsetDetector, RefractoryAndBadConfig) {
   auto s = scene(96000, 32000, 7);
   // A second burst 1 s later (inside the 2 s refractory time) is ignored; 2.5 s later it is not.
@@ -86,6 +170,12 @@ TEST(OnsetDetector, RefractoryAndBadConfig) {
   EXPECT_THROW(OnsetDetector{bad}, AudioError);
   bad = {};
   bad.threshold_dbfs = 5;
+  EXPECT_THROW(OnsetDetector{bad}, AudioError);
+  bad = {};
+  bad.refine_window_s = 0.001;
+  EXPECT_THROW(OnsetDetector{bad}, AudioError);
+  bad = {};
+  bad.emerge_db = -3;
   EXPECT_THROW(OnsetDetector{bad}, AudioError);
   EXPECT_THROW(apply_sensitivity(OnsetConfig{}, 1.5), AudioError);
   EXPECT_THROW(d.push(nullptr, 10), AudioError);
