@@ -7,6 +7,7 @@
 
 #include "server/http/static_files.hpp"
 #include "server/study/study_routes.hpp"
+#include "server/video/video_routes.hpp"
 
 namespace startle::server {
 namespace fs = std::filesystem;
@@ -57,6 +58,7 @@ ServerApp::ServerApp(const config::Config& cfg, pipeline::EventBus& bus, TrialCo
   recorder_ = std::make_unique<store::TrialRecorder>(*store_, [this] { return session_.get(); });
 
   add_api_routes(router_, *ctx_);
+  add_video_routes(router_, *ctx_, bus_, cfg);
   study::add_study_routes(router_, study::study_routes_options(cfg),
                           [this](const Request& req) { return auth_->request_ok(req); });
   auto static_files = std::make_shared<StaticFiles>(s.at("web_root").get<std::string>());

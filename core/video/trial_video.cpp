@@ -1,0 +1,181 @@
+#include "core/video/trial_video.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+#include "core/audio/audio_io.hpp"
+#include "core/kinematics/nao_model.hpp"
+#include "core/video/frame_renderer.hpp"
+#include "core/video/trial_audio.hpp"
+#include "core/video/trial_timeline.hpp"
+#include "core/video/video_error.hpp"
+
+namespace startle::video {
+namespace fs = std::filesystem;
+
+int frame_count(double duration_s, int fps) {
+  if (!(duration_s > 0) || fps < 1) throw VideoError("a video needs a positive duration and frame rate");
+  return std::max(1, static_cast<int>(std::lround(duration_s * fps)));
+}
+
+nlohmann::json VideoResult::to_json() const {
+  return {{"file", file.string()}, {"mime", mime}, {"duration_s", duration_s}, {"trial_duration_s", trial_duration_s},
+          {"frames", frames}, {"encode_s", encode_s}, {"sound", sound_origin}, {"speech", speech_origin}};
+}
+
+namespace {
+
+// One segment of the output: a title card or a trial, with its part of the sound track.
+struct Segment {
+  std::string title;
+  std::vector<std::string> subtitle;
+  const TrialTimeline* trial = nullptr;
+  double duration_s = 0;
+  int frames = 0;
+};
+
+kinematics::NaoModel model_of(const VideoParams& p) {
+  return p.nao_model.empty() ? kinematics::nao_model_default() : kinematics::load_nao_model(p.nao_model);
+}
+
+// A scratch folder next to the output, removed when done.
+struct ScratchDir {
+  fs::path path;
+  explicit ScratchDir(const fs::path& near) {
+    static std::atomic<int> counter{0};
+    path = near / (".video-tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    fs::create_directories(path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+VideoResult encode_segments(std::vector<Segment>& segments, const fs::path& out, const VideoParams& params) {
+  const auto wall = std::chrono::steady_clock::now();
+  if (params.fps < 25 || params.fps > 30) throw VideoError("video fps must be 25..30");
+  video_mime(params.encoder.format);
+  std::error_code ec;
+  fs::create_directories(out.parent_path().empty() ? fs::path(".") : out.parent_path(), ec);
+  if (ec) throw VideoError("cannot create " + out.parent_path().string() + ": " + ec.message());
+  ScratchDir scratch(out.parent_path().empty() ? fs::path(".") : out.parent_path());
+
+  VideoResult result;
+  // The sound track: each segment's cues shifted to where the segment starts.
+  std::vector<AudioCue> cues;
+  int total_frames = 0;
+  for (auto& s : segments) {
+    s.frames = frame_count(s.duration_s, params.fps);
+    const double start = static_cast<double>(total_frames) / params.fps;
+    if (s.trial) {
+      auto a = trial_audio(*s.trial, params.scenario_dirs, scratch.path);
+      for (auto& c : a.cues) {
+        c.start_s += start;
+        cues.push_back(std::move(c));
+      }
+      result.sound_origin = a.sound_origin;
+      result.speech_origin = a.speech_origin;
+      result.trial_duration_s += s.trial->duration_s;
+    }
+    total_frames += s.frames;
+  }
+  result.frames = total_frames;
+  result.duration_s = static_cast<double>(total_frames) / params.fps;
+  audio::AudioClip track;
+  track.sample_rate = params.audio_rate;
+  track.channels = {mix_track(params.audio_rate, result.duration_s, cues)};
+  const fs::path wav = scratch.path / "track.wav";
+  audio::write_wav(wav, track);
+
+  FfmpegEncoder enc(params.encoder, out, params.width, params.height, params.fps, wav);
+  const auto model = model_of(params);
+  auto check = [&] {
+    if (params.cancel && params.cancel->load()) throw VideoError("video rendering cancelled");
+  };
+  for (const auto& s : segments) {
+    check();
+    if (s.trial) {
+      FrameRenderer renderer(*s.trial, model, params.width, params.height);
+      for (int i = 0; i < s.frames; ++i) {
+        if (i % 25 == 0) check();
+        enc.write(renderer.render(static_cast<double>(i) / params.fps));
+      }
+    } else {
+      const cv::Mat card = render_title_card(params.width, params.height, s.title, s.subtitle);
+      for (int i = 0; i < s.frames; ++i) enc.write(card);
+    }
+  }
+  enc.finish();
+  result.file = out;
+  result.mime = video_mime(params.encoder.format);
+  result.encode_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall).count();
+  return result;
+}
+
+TrialTimeline checked_timeline(store::Store& store, const std::string& id, const VideoParams& params) {
+  auto tl = load_timeline(store, id);
+  if (tl.duration_s > params.max_trial_s)
+    throw VideoError("trial " + id + " lasts " + std::to_string(tl.duration_s) + " s, more than video.max_trial_s");
+  return tl;
+}
+
+}  // namespace
+
+VideoResult render_trial_video(store::Store& store, const std::string& trial_id, const fs::path& out,
+                               const VideoParams& params) {
+  const auto tl = checked_timeline(store, trial_id, params);
+  std::vector<Segment> segments(1);
+  segments[0].trial = &tl;
+  segments[0].duration_s = tl.duration_s;
+  return encode_segments(segments, out, params);
+}
+
+VideoResult make_trial_video(store::Store& store, const std::string& trial_id, const VideoParams& params) {
+  const auto tl = checked_timeline(store, trial_id, params);  // fails before any file is touched
+  const std::string name = "video" + video_extension(params.encoder.format);
+  const fs::path dir = store.data_dir() / "media" / ".video-work";
+  const fs::path tmp = dir / (trial_id + video_extension(params.encoder.format));
+  auto r = render_trial_video(store, trial_id, tmp, params);
+  try {
+    const auto m = store.add_media_file(trial_id, name, "video", r.mime, tmp);
+    r.file = m.path;
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  std::error_code ec;
+  fs::remove(tmp, ec);
+  return r;
+}
+
+VideoResult render_survey_video(store::Store& store, const std::vector<std::string>& trial_ids,
+                                const std::vector<std::string>& titles, const fs::path& out, const VideoParams& params) {
+  if (trial_ids.empty()) throw VideoError("a survey video needs at least one trial");
+  if (trial_ids.size() > 50) throw VideoError("a survey video takes at most 50 trials");
+  if (titles.size() > trial_ids.size()) throw VideoError("more titles than trials");
+  if (!(params.title_card_s >= 0.5 && params.title_card_s <= 10)) throw VideoError("title card length must be 0.5..10 s");
+  std::vector<TrialTimeline> timelines;
+  for (const auto& id : trial_ids) timelines.push_back(checked_timeline(store, id, params));
+  std::vector<Segment> segments;
+  for (std::size_t i = 0; i < timelines.size(); ++i) {
+    Segment card;
+    card.title = i < titles.size() && !titles[i].empty() ? titles[i] : "Trial " + std::to_string(i + 1);
+    card.subtitle = {timelines[i].scenario.empty() ? "trial " + timelines[i].id : "scenario " + timelines[i].scenario};
+    card.duration_s = params.title_card_s;
+    segments.push_back(card);
+    Segment trial;
+    trial.trial = &timelines[i];
+    trial.duration_s = timelines[i].duration_s;
+    segments.push_back(trial);
+  }
+  return encode_segments(segments, out, params);
+}
+
+}  // namespace startle::video

@@ -1,0 +1,171 @@
+#include "core/video/video_jobs.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <random>
+
+#include "core/video/trial_timeline.hpp"
+#include "core/video/video_error.hpp"
+
+namespace startle::video {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string new_survey_id() {
+  static std::mutex m;
+  static std::mt19937_64 rng{std::random_device{}()};
+  std::lock_guard lock(m);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "sv-%012llx", static_cast<unsigned long long>(rng() & 0xffffffffffffULL));
+  return buf;
+}
+
+}  // namespace
+
+VideoJobs::VideoJobs(store::Store& store, VideoParams params) : store_(store), params_(std::move(params)) {
+  params_.cancel = &cancel_;
+  thread_ = std::thread([this] { loop(); });
+}
+
+VideoJobs::~VideoJobs() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+    queue_.clear();
+  }
+  cancel_ = true;
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void VideoJobs::enqueue(Job job) {
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) throw VideoError("the video worker is shutting down");
+    auto it = status_.find(job.key);
+    const bool pending = it != status_.end() && (it->second["status"] == "queued" || it->second["status"] == "encoding");
+    if (pending) return;  // already on its way
+    if (queue_.size() >= 100) throw VideoError("too many videos queued (100)");
+    status_[job.key] = {{"status", "queued"}};
+    queue_.push_back(std::move(job));
+  }
+  cv_.notify_all();
+}
+
+void VideoJobs::loop() {
+  for (;;) {
+    Job job;
+    {
+      std::unique_lock lock(mutex_);
+      busy_ = false;
+      idle_cv_.notify_all();
+      cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      job = std::move(queue_.front());
+      queue_.pop_front();
+      busy_ = true;
+      status_[job.key] = {{"status", "encoding"}};
+    }
+    json result;
+    try {
+      result = job.run();
+      result["status"] = "done";
+      spdlog::info("video {}: {:.1f} s of video in {:.1f} s", job.key, result.value("duration_s", 0.0),
+                   result.value("encode_s", 0.0));
+    } catch (const std::exception& e) {
+      spdlog::warn("video {} failed: {}", job.key, e.what());
+      result = {{"status", "failed"}, {"error", e.what()}};
+    }
+    std::lock_guard lock(mutex_);
+    status_[job.key] = result;
+  }
+}
+
+void VideoJobs::wait_idle() {
+  std::unique_lock lock(mutex_);
+  idle_cv_.wait(lock, [&] { return stopping_ || (!busy_ && queue_.empty()); });
+}
+
+json VideoJobs::request_trial(const std::string& trial_id, double wait_for_done_s) {
+  if (!store::is_safe_name(trial_id)) throw VideoError("bad trial id '" + trial_id + "'");
+  const auto trial = store_.trial(trial_id);
+  if (!trial) throw VideoError("no such trial '" + trial_id + "'");
+  const std::string status = trial->value("status", "");
+  if (status != store::kDone && !(status == store::kRunning && wait_for_done_s > 0))
+    throw VideoError("trial " + trial_id + " is '" + status + "': only completed trials have a video");
+  enqueue({"trial:" + trial_id, [this, trial_id, wait_for_done_s] {
+             // The trial_done event reaches the worker before (or while) the recorder commits it.
+             const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_for_done_s);
+             for (;;) {
+               const auto t = store_.trial(trial_id);
+               if (!t || t->value("status", "") != store::kRunning || std::chrono::steady_clock::now() > until) break;
+               std::this_thread::sleep_for(std::chrono::milliseconds(100));
+             }
+             auto r = make_trial_video(store_, trial_id, params_);
+             json j = r.to_json();
+             j["media"] = "/api/trials/" + trial_id + "/media/" + r.file.filename().string();
+             j.erase("file");
+             return j;
+           }});
+  return trial_status(trial_id);
+}
+
+json VideoJobs::trial_status(const std::string& trial_id) {
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = status_.find("trial:" + trial_id); it != status_.end()) return it->second;
+  }
+  for (const auto& m : store_.media_list(trial_id))
+    if (m.kind == "video")
+      return {{"status", "done"}, {"mime", m.mime}, {"bytes", m.bytes},
+              {"media", "/api/trials/" + trial_id + "/media/" + m.name}};
+  return {{"status", "none"}};
+}
+
+fs::path VideoJobs::survey_file(const std::string& id) const {
+  if (!store::is_safe_name(id)) throw VideoError("bad survey video id '" + id + "'");
+  return store_.data_dir() / "survey-videos" / (id + video_extension(params_.encoder.format));
+}
+
+json VideoJobs::request_survey(const std::vector<std::string>& trial_ids, const std::vector<std::string>& titles) {
+  if (trial_ids.empty()) throw VideoError("a survey video needs at least one trial");
+  if (trial_ids.size() > 50) throw VideoError("a survey video takes at most 50 trials");
+  if (titles.size() > trial_ids.size()) throw VideoError("more titles than trials");
+  for (const auto& t : titles)
+    if (t.size() > 200) throw VideoError("a title is longer than 200 characters");
+  for (const auto& id : trial_ids) load_timeline(store_, id);  // unknown / unfinished → error now
+  const std::string id = new_survey_id();
+  const fs::path out = survey_file(id);
+  enqueue({"survey:" + id, [this, trial_ids, titles, out, id] {
+             auto r = render_survey_video(store_, trial_ids, titles, out, params_);
+             json j = r.to_json();
+             j["file"] = "/api/survey-videos/" + id + "/file";
+             j["trials"] = trial_ids;
+             return j;
+           }});
+  auto s = *survey_status(id);
+  s["id"] = id;
+  return s;
+}
+
+std::optional<json> VideoJobs::survey_status(const std::string& id) {
+  if (!store::is_safe_name(id)) return std::nullopt;
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = status_.find("survey:" + id); it != status_.end()) {
+      json s = it->second;
+      s["id"] = id;
+      return s;
+    }
+  }
+  std::error_code ec;
+  const auto f = survey_file(id);
+  if (fs::is_regular_file(f, ec))
+    return json{{"id", id}, {"status", "done"}, {"bytes", fs::file_size(f, ec)}, {"file", "/api/survey-videos/" + id + "/file"}};
+  return std::nullopt;
+}
+
+}  // namespace startle::video

@@ -1,0 +1,65 @@
+// Makes videos in the background, one at a time on one thread, so a trial's Done never waits
+// for encoding: trial videos (stored as the trial's media) and survey videos (files under
+// <data_dir>/survey-videos). Each job's status can be polled; finished work survives restarts
+// because the status of a missing job is read back from the files.
+#pragma once
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/store/store.hpp"
+#include "core/video/trial_video.hpp"
+
+namespace startle::video {
+
+class VideoJobs {
+ public:
+  VideoJobs(store::Store& store, VideoParams params);
+  ~VideoJobs();  // cancels the running job, drops queued ones, joins the thread
+  VideoJobs(const VideoJobs&) = delete;
+  VideoJobs& operator=(const VideoJobs&) = delete;
+
+  // Queues the trial's video (again, if it exists). VideoError for an unknown or unfinished
+  // trial (checked now, so a request gets a clear answer). `wait_for_done_s`: a trial that is
+  // still being stored (status "running") is waited for that long before giving up.
+  nlohmann::json request_trial(const std::string& trial_id, double wait_for_done_s = 0);
+  // {"status": "none"|"queued"|"encoding"|"done"|"failed", "error"?, "media"?, …}
+  nlohmann::json trial_status(const std::string& trial_id);
+
+  // Queues a survey video; returns its status (with the new "id").
+  nlohmann::json request_survey(const std::vector<std::string>& trial_ids, const std::vector<std::string>& titles);
+  std::optional<nlohmann::json> survey_status(const std::string& id);  // nullopt: unknown id
+  std::filesystem::path survey_file(const std::string& id) const;      // where it is (or will be)
+  const VideoParams& params() const { return params_; }
+
+  // Blocks until nothing is queued or running (tests, shutdown).
+  void wait_idle();
+
+ private:
+  struct Job {
+    std::string key;  // "trial:<id>" or "survey:<id>"
+    std::function<nlohmann::json()> run;
+  };
+  void enqueue(Job job);
+  void loop();
+
+  store::Store& store_;
+  VideoParams params_;
+  std::atomic<bool> cancel_{false};
+  std::mutex mutex_;
+  std::condition_variable cv_, idle_cv_;
+  std::deque<Job> queue_;
+  bool busy_ = false, stopping_ = false;
+  std::map<std::string, nlohmann::json> status_;
+  std::thread thread_;
+};
+
+}  // namespace startle::video

@@ -1,0 +1,139 @@
+// POST/GET /api/trials/{id}/video, POST /api/survey-videos, GET /api/survey-videos/{id}[/file].
+#include "server/video/video_routes.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "core/video/video_error.hpp"
+#include "core/video/video_jobs.hpp"
+#include "server/api/request_body.hpp"
+#include "server/http/file_response.hpp"
+#include "server/video/video_config.hpp"
+
+namespace startle::server {
+using nlohmann::json;
+
+namespace {
+
+// Owns the worker and the bus subscription; unsubscribes before the worker goes away.
+struct VideoService {
+  VideoService(store::Store& store, VideoSettings s, pipeline::EventBus& bus)
+      : settings(std::move(s)), jobs(store, settings.params), bus_(bus) {
+    if (settings.capture == "always")
+      subscription_ = bus_.subscribe([this](const pipeline::TrialEvent& e) {
+        if (e.type != pipeline::event::kTrialDone || e.trial_id.empty()) return;
+        try {
+          jobs.request_trial(e.trial_id, 10.0);
+        } catch (const std::exception& ex) {
+          spdlog::warn("video: cannot queue trial {}: {}", e.trial_id, ex.what());
+        }
+      });
+  }
+  ~VideoService() {
+    if (subscription_) bus_.unsubscribe(subscription_);
+  }
+  VideoSettings settings;
+  video::VideoJobs jobs;
+
+ private:
+  pipeline::EventBus& bus_;
+  std::shared_ptr<pipeline::EventBus::Subscription> subscription_;
+};
+
+void require_enabled(const VideoService& s) {
+  if (s.settings.capture == "off") throw HttpError(http::status::conflict, "video capture is off (video.capture)");
+}
+
+// The trial must exist (404) and be complete (409).
+void check_trial(ApiContext& ctx, const std::string& id) {
+  if (!store::is_safe_name(id)) throw HttpError(http::status::not_found, "no such trial", {{"id", id}});
+  const auto t = ctx.store.trial(id);
+  if (!t) throw HttpError(http::status::not_found, "no such trial", {{"id", id}});
+  const std::string status = t->value("status", "");
+  if (status != store::kDone)
+    throw HttpError(http::status::conflict, "only completed trials have a video", {{"id", id}, {"status", status}});
+}
+
+std::vector<std::string> string_list(const json& body, const std::string& key, bool required) {
+  if (!body.contains(key)) {
+    if (required) throw HttpError(http::status::bad_request, "'" + key + "' is required");
+    return {};
+  }
+  const auto& a = body[key];
+  if (!a.is_array()) throw HttpError(http::status::bad_request, "'" + key + "' must be an array of strings");
+  std::vector<std::string> out;
+  for (const auto& x : a) {
+    if (!x.is_string()) throw HttpError(http::status::bad_request, "'" + key + "' must be an array of strings");
+    out.push_back(x.get<std::string>());
+  }
+  return out;
+}
+
+}  // namespace
+
+void add_video_routes(Router& r, ApiContext& ctx, pipeline::EventBus& bus, const config::Config& cfg) {
+  using V = http::verb;
+  auto service = std::make_shared<VideoService>(ctx.store, video_settings(cfg), bus);
+
+  r.add(V::post, "/api/trials/{id}/video", [&ctx, service](const Request& req, const RouteMatch& m) {
+    ctx.auth.require(req);
+    require_enabled(*service);
+    const auto& id = m.params.at("id");
+    check_trial(ctx, id);
+    try {
+      auto s = service->jobs.request_trial(id);
+      s["trial_id"] = id;
+      return json_response(req, http::status::accepted, s);
+    } catch (const video::VideoError& e) {
+      throw HttpError(http::status::service_unavailable, e.what());
+    }
+  });
+
+  r.add(V::get, "/api/trials/{id}/video", [&ctx, service](const Request& req, const RouteMatch& m) {
+    ctx.auth.require_read(req);
+    const auto& id = m.params.at("id");
+    if (!store::is_safe_name(id) || !ctx.store.has_trial(id))
+      throw HttpError(http::status::not_found, "no such trial", {{"id", id}});
+    auto s = service->jobs.trial_status(id);
+    s["trial_id"] = id;
+    return json_response(req, http::status::ok, s);
+  });
+
+  r.add(V::post, "/api/survey-videos", [&ctx, service](const Request& req, const RouteMatch&) {
+    ctx.auth.require(req);
+    require_enabled(*service);
+    const json body = json_body(req);
+    for (auto it = body.begin(); it != body.end(); ++it)
+      if (it.key() != "trials" && it.key() != "titles")
+        throw HttpError(http::status::bad_request, "unknown field '" + it.key() + "'", {{"known", {"trials", "titles"}}});
+    const auto trials = string_list(body, "trials", true);
+    const auto titles = string_list(body, "titles", false);
+    if (trials.empty() || trials.size() > 50) throw HttpError(http::status::bad_request, "'trials' must list 1 to 50 trial ids");
+    if (titles.size() > trials.size()) throw HttpError(http::status::bad_request, "more titles than trials");
+    for (const auto& id : trials) check_trial(ctx, id);
+    try {
+      return json_response(req, http::status::accepted, service->jobs.request_survey(trials, titles));
+    } catch (const video::VideoError& e) {
+      throw HttpError(http::status::bad_request, e.what());
+    }
+  });
+
+  r.add(V::get, "/api/survey-videos/{id}", [&ctx, service](const Request& req, const RouteMatch& m) {
+    ctx.auth.require_read(req);
+    auto s = service->jobs.survey_status(m.params.at("id"));
+    if (!s) throw HttpError(http::status::not_found, "no such survey video", {{"id", m.params.at("id")}});
+    return json_response(req, http::status::ok, *s);
+  });
+
+  r.add(V::get, "/api/survey-videos/{id}/file", [&ctx, service](const Request& req, const RouteMatch& m) {
+    ctx.auth.require_read(req);
+    const auto& id = m.params.at("id");
+    auto s = service->jobs.survey_status(id);
+    if (!s) throw HttpError(http::status::not_found, "no such survey video", {{"id", id}});
+    if ((*s)["status"] != "done")
+      throw HttpError(http::status::conflict, "the survey video is not ready", {{"id", id}, {"status", (*s)["status"]}});
+    return file_response(req, service->jobs.survey_file(id), video::video_mime(service->jobs.params().encoder.format),
+                         "private, max-age=86400");
+  });
+}
+
+}  // namespace startle::server

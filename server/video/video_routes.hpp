@@ -1,0 +1,16 @@
+// REST routes for trial and survey videos, backed by a background VideoJobs worker; with
+// video.capture = always, every trial_done on the bus queues that trial's video.
+#pragma once
+#include <memory>
+
+#include "core/config/config_loader.hpp"
+#include "core/pipeline/event_bus.hpp"
+#include "server/api/api_context.hpp"
+
+namespace startle::server {
+
+// The routes keep the worker alive; it stops (cancelling a running encode) when the router
+// is destroyed.
+void add_video_routes(Router& r, ApiContext& ctx, pipeline::EventBus& bus, const config::Config& cfg);
+
+}  // namespace startle::server
