@@ -3,6 +3,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -71,26 +72,35 @@ FrameRenderer::FrameRenderer(const TrialTimeline& timeline, kinematics::NaoModel
 
 void FrameRenderer::draw_camera(cv::Mat& area, double t) const {
   area.setTo(kPanel);
-  // The view on screen: the last one captured by t (before the first capture, the first one,
-  // panned to where the head looks while it is still turning towards it).
-  std::size_t k = 0;
+  // The views taken by t, each placed where it lies relative to the current head direction
+  // (the latest on top), so the head's turn pans across what the robot has seen. Before the
+  // first capture: the first view, dimmed, sliding in as the head turns towards it.
+  std::vector<std::size_t> shown;
   for (std::size_t i = 0; i < tl_.views.size(); ++i)
-    if (tl_.views[i].captured_t <= t) k = i;
-  const auto& view = tl_.views[k];
-  const cv::Mat& img = images_[k];
-  const double fit = std::min(static_cast<double>(area.cols) / img.cols, static_cast<double>(area.rows) / img.rows);
-  const cv::Size size(static_cast<int>(img.cols * fit), static_cast<int>(img.rows * fit));
-  cv::Mat scaled;
-  cv::resize(img, scaled, size, 0, 0, cv::INTER_AREA);
-  // Turning the head left (+yaw) moves the scene to the right in the image.
-  const double px_per_deg = size.width / std::max(1.0, view.hfov_deg);
-  const int shift = static_cast<int>(std::lround((tl_.yaw_deg_at(t) - view.yaw_deg) * px_per_deg));
-  const bool live = view.captured_t <= t;
-  if (!live) scaled *= 0.55;  // not yet taken: dimmed
-  const int x0 = (area.cols - size.width) / 2 + shift, y0 = (area.rows - size.height) / 2;
-  const cv::Rect dst = cv::Rect(x0, y0, size.width, size.height) & cv::Rect(0, 0, area.cols, area.rows);
-  if (dst.area() > 0) scaled(cv::Rect(dst.x - x0, dst.y - y0, dst.width, dst.height)).copyTo(area(dst));
-
+    if (tl_.views[i].captured_t <= t) shown.push_back(i);
+  std::stable_sort(shown.begin(), shown.end(),
+                   [&](std::size_t a, std::size_t b) { return tl_.views[a].captured_t < tl_.views[b].captured_t; });
+  const bool live = !shown.empty();
+  if (!live) shown.push_back(0);
+  const double yaw = tl_.yaw_deg_at(t);
+  int x0 = 0, y0 = 0;
+  double fit = 1;
+  for (std::size_t i : shown) {
+    const auto& view = tl_.views[i];
+    const cv::Mat& img = images_[i];
+    fit = std::min(static_cast<double>(area.cols) / img.cols, static_cast<double>(area.rows) / img.rows);
+    const cv::Size size(static_cast<int>(img.cols * fit), static_cast<int>(img.rows * fit));
+    cv::Mat scaled;
+    cv::resize(img, scaled, size, 0, 0, cv::INTER_AREA);
+    if (!live) scaled *= 0.55;
+    // Turning the head left (+yaw) moves the scene to the right in the image.
+    const double px_per_deg = size.width / std::max(1.0, view.hfov_deg);
+    x0 = (area.cols - size.width) / 2 + static_cast<int>(std::lround((yaw - view.yaw_deg) * px_per_deg));
+    y0 = (area.rows - size.height) / 2;
+    const cv::Rect dst = cv::Rect(x0, y0, size.width, size.height) & cv::Rect(0, 0, area.cols, area.rows);
+    if (dst.area() > 0) scaled(cv::Rect(dst.x - x0, dst.y - y0, dst.width, dst.height)).copyTo(area(dst));
+  }
+  const auto& view = tl_.views[shown.back()];
   if (live && view.detected_t >= 0 && view.detected_t <= t) {
     for (const auto& b : view.boxes) {
       const bool chosen = !tl_.verdict_object.empty() && b.object == tl_.verdict_object && tl_.verdict_t <= t;
@@ -101,8 +111,7 @@ void FrameRenderer::draw_camera(cv::Mat& area, double t) const {
       text(area, (b.object.empty() ? b.label : b.object) + fmt(" %.2f", b.confidence), r.tl() + cv::Point(3, 16), 0.5, colour);
     }
   }
-  text(area, "robot camera  view " + std::to_string(view.index) + (live ? "" : " (turning)") +
-                 fmt("  yaw %+.0f deg", tl_.yaw_deg_at(t)),
+  text(area, "robot camera  view " + std::to_string(view.index) + (live ? "" : " (turning)") + fmt("  yaw %+.0f deg", yaw),
        cv::Point(8, 20), 0.5, kWhite);
 }
 

@@ -78,6 +78,7 @@ TrialTimeline timeline_from_stored(const json& trial, const std::vector<store::M
     if (!finite_time(t)) continue;
     if (type == "trial_started") {
       tl.source = str(d, "source");
+      if (tl.scenario.empty()) tl.scenario = str(d, "scenario");  // the row may predate trial_started
     } else if (type == "loud_sound" && !(d.contains("ignored") && d["ignored"] == true) && !have_onset) {
       have_onset = true;
       tl.onset_robot_s = num(d, "t0_s");

@@ -33,14 +33,14 @@ inline std::vector<float> noise_burst(std::size_t n, std::uint32_t seed, float a
 
 // `with_views` false: the frames' images are missing (a trial without media).
 inline SyntheticTrial write_synthetic_trial(store::Store& store, bool with_views = true, bool with_clip = true,
-                                            const std::string& id = "trial-synth") {
+                                            const std::string& id = "trial-synth", const std::string& scenario = "") {
   using nlohmann::json;
   SyntheticTrial s;
   s.id = id;
   store.begin_trial(s.id, "", "", 1.7e9, {});
   std::int64_t seq = 1;
   auto ev = [&](const std::string& type, double t, const json& data) { store.record_event(s.id, seq++, type, t, data); };
-  ev("trial_started", 0.01, {{"scenario", ""}, {"source", "trigger"}, {"seed", 1}, {"robot", "sim"}});
+  ev("trial_started", 0.01, {{"scenario", scenario}, {"source", "trigger"}, {"seed", 1}, {"robot", "sim"}});
   ev("loud_sound", 0.0, {{"t0_s", s.t0_robot}, {"azimuth_deg", 40.0}, {"world_azimuth_deg", 40.0}, {"ignored", false}});
   // The head turns from 0 to 40 deg over the first 0.5 s, then looks at 40, 25, 55.
   const double yaws[] = {0, 10, 20, 30, 40, 40, 25, 25, 55, 55};

@@ -130,6 +130,35 @@ TEST(VideoAudio, TrialCuesAtTheirEventTimes) {
   EXPECT_EQ(best_lag(track, speech_ref, static_cast<long>(1.9 * s.rate), 800), static_cast<long>(1.9 * s.rate));
 }
 
+TEST(VideoAudio, ScenarioSoundAlignedOnItsOnsetWhenNoClipIsStored) {
+  const auto dir = scratch_dir("video-scenario-sound");
+  // The scenario's recording: 0.25 s of silence, then the sound.
+  const int rate = 16000;
+  std::vector<float> src(static_cast<std::size_t>(0.25 * rate), 0.0f);
+  const auto burst = noise_burst(static_cast<std::size_t>(0.5 * rate), 5, 0.3f);
+  src.insert(src.end(), burst.begin(), burst.end());
+  fs::create_directories(dir / "scenarios");
+  audio::write_wav(dir / "scenarios" / "bang.wav", {rate, {src}}, audio::SampleFormat::float32);
+  std::ofstream(dir / "scenarios" / "synth.json")
+      << R"({"name": "synth", "sound": {"file": "bang.wav", "class": "dog_bark", "azimuth_deg": 40, "gain_db": -6.0206},
+             "scene": {"objects": []}, "expected_verdict": "dog"})";
+  store::Store store(dir / "data");
+  const auto s = write_synthetic_trial(store, true, false, "trial-scn", "synth");
+  const auto tl = video::load_timeline(store, s.id);
+  EXPECT_EQ(tl.scenario, "synth");  // from trial_started: the row was opened before it
+  const auto a = video::trial_audio(tl, {dir / "nowhere", dir / "scenarios"}, dir);
+  ASSERT_NE(a.sound_origin.find("scenario"), std::string::npos) << a.sound_origin;
+  ASSERT_EQ(a.cues.size(), 2u);
+  EXPECT_NEAR(a.cues[0].gain, 0.5f, 1e-3);
+  const auto track = video::mix_track(rate, tl.duration_s, a.cues);
+  const std::vector<float> ref(burst.begin(), burst.begin() + 4000);
+  EXPECT_EQ(best_lag(track, ref, 0, 800), 0);  // the sound's onset at the trial's t = 0
+  // Without the scenario's folder: no triggering sound, only the speech, and that is said.
+  const auto none = video::trial_audio(tl, {dir / "nowhere"}, dir);
+  EXPECT_EQ(none.sound_origin, "");
+  EXPECT_EQ(none.cues.size(), 1u);
+}
+
 TEST(VideoFrames, RendersEveryStage) {
   store::Store store(scratch_dir("video-frames"));
   const auto s = write_synthetic_trial(store);
