@@ -15,6 +15,7 @@ std::vector<float> mix_track(int rate, double duration_s, const std::vector<Audi
   std::vector<float> track(n, 0.0f);
   for (const auto& cue : cues) {
     if (cue.clip.channels.empty() || cue.clip.frames() == 0) continue;
+    if (!std::isfinite(cue.start_s) || std::fabs(cue.start_s) > 1e5 || !std::isfinite(cue.gain)) continue;
     audio::AudioClip mono;
     mono.sample_rate = cue.clip.sample_rate;
     mono.channels = {cue.clip.mono()};

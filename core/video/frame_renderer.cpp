@@ -95,7 +95,7 @@ void FrameRenderer::draw_camera(cv::Mat& area, double t) const {
     if (!live) scaled *= 0.55;
     // Turning the head left (+yaw) moves the scene to the right in the image.
     const double px_per_deg = size.width / std::max(1.0, view.hfov_deg);
-    x0 = (area.cols - size.width) / 2 + static_cast<int>(std::lround((yaw - view.yaw_deg) * px_per_deg));
+    x0 = (area.cols - size.width) / 2 + static_cast<int>(std::lround(std::remainder(yaw - view.yaw_deg, 360.0) * px_per_deg));
     y0 = (area.rows - size.height) / 2;
     const cv::Rect dst = cv::Rect(x0, y0, size.width, size.height) & cv::Rect(0, 0, area.cols, area.rows);
     if (dst.area() > 0) scaled(cv::Rect(dst.x - x0, dst.y - y0, dst.width, dst.height)).copyTo(area(dst));

@@ -20,6 +20,11 @@ std::string str(const json& j, const char* key) {
   return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
 }
 bool finite_time(double t) { return std::isfinite(t) && std::fabs(t) < 1e6; }
+// Stored numbers are untrusted: anything non-finite or absurd falls back to `def`.
+double bounded(const json& j, const char* key, double def, double limit) {
+  const double v = num(j, key, def);
+  return std::isfinite(v) && std::fabs(v) <= limit ? v : def;
+}
 
 }  // namespace
 
@@ -81,29 +86,30 @@ TrialTimeline timeline_from_stored(const json& trial, const std::vector<store::M
       if (tl.scenario.empty()) tl.scenario = str(d, "scenario");  // the row may predate trial_started
     } else if (type == "loud_sound" && !(d.contains("ignored") && d["ignored"] == true) && !have_onset) {
       have_onset = true;
-      tl.onset_robot_s = num(d, "t0_s");
-      tl.azimuth_deg = num(d, "world_azimuth_deg", num(d, "azimuth_deg"));
+      tl.onset_robot_s = bounded(d, "t0_s", 0, 1e12);
+      tl.azimuth_deg = bounded(d, "world_azimuth_deg", bounded(d, "azimuth_deg", 0, 720), 720);
     } else if (type == "joints" && d.contains("angles") && d["angles"].is_object()) {
       JointSample s;
       s.t = t;
       for (auto it = d["angles"].begin(); it != d["angles"].end(); ++it)
-        if (it.value().is_number()) s.angles[it.key()] = it.value().get<double>();
+        if (it.value().is_number() && std::isfinite(it.value().get<double>()) && std::fabs(it.value().get<double>()) < 20)
+          s.angles[it.key()] = it.value().get<double>();
       tl.joints.push_back(std::move(s));
     } else if (type == "frame") {
-      const int v = static_cast<int>(num(d, "view", static_cast<double>(views.size())));
+      const int v = static_cast<int>(bounded(d, "view", static_cast<double>(views.size()), 16));
       auto& view = views[v];
       view.index = v;
       // The capture's robot time is more precise than the publish time.
-      view.captured_t = d.contains("t_s") && have_onset ? num(d, "t_s") - tl.onset_robot_s : t;
+      view.captured_t = d.contains("t_s") && have_onset ? bounded(d, "t_s", 0, 1e12) - tl.onset_robot_s : t;
       if (!finite_time(view.captured_t)) view.captured_t = t;
-      view.yaw_deg = num(d, "head_yaw_deg") + num(d, "body_yaw_deg");
-      view.width = static_cast<int>(num(d, "width"));
-      view.height = static_cast<int>(num(d, "height"));
-      view.hfov_deg = num(d, "hfov_deg", 60.9);
+      view.yaw_deg = bounded(d, "head_yaw_deg", 0, 720) + bounded(d, "body_yaw_deg", 0, 720);
+      view.width = static_cast<int>(bounded(d, "width", 0, 1e5));
+      view.height = static_cast<int>(bounded(d, "height", 0, 1e5));
+      view.hfov_deg = std::clamp(bounded(d, "hfov_deg", 60.9, 360), 1.0, 179.0);
       const std::string name = "view" + std::to_string(v) + ".jpg";
       if (files.count(name)) view.image = files[name];
     } else if (type == "detections") {
-      const int v = static_cast<int>(num(d, "view", -1));
+      const int v = static_cast<int>(bounded(d, "view", -1, 16));
       if (!views.count(v)) continue;
       auto& view = views[v];
       view.detected_t = t;
@@ -116,8 +122,14 @@ TrialTimeline timeline_from_stored(const json& trial, const std::vector<store::M
           box.object = str(b, "object");
           box.confidence = num(b, "confidence");
           const auto& r = b["box"];
-          if (!r[0].is_number() || !r[1].is_number() || !r[2].is_number() || !r[3].is_number()) continue;
-          box.box = {r[0].get<double>(), r[1].get<double>(), r[2].get<double>(), r[3].get<double>()};
+          bool ok = true;
+          double c[4];
+          for (std::size_t k = 0; k < 4; ++k) {
+            ok = ok && r[k].is_number() && std::isfinite(r[k].get<double>()) && std::fabs(r[k].get<double>()) < 1e5;
+            c[k] = ok ? r[k].get<double>() : 0;
+          }
+          if (!ok) continue;
+          box.box = {c[0], c[1], c[2], c[3]};
           view.boxes.push_back(box);
         }
     } else if (type == "sound_classes") {
@@ -125,7 +137,10 @@ TrialTimeline timeline_from_stored(const json& trial, const std::vector<store::M
       tl.classes.clear();
       if (d.contains("classes") && d["classes"].is_array())
         for (const auto& c : d["classes"]) tl.classes.emplace_back(str(c, "name"), num(c, "p"));
-      if (d.contains("clip_start_s") && have_onset) tl.clip_start_t = num(d, "clip_start_s") - tl.onset_robot_s;
+      if (d.contains("clip_start_s") && have_onset) {
+        tl.clip_start_t = num(d, "clip_start_s") - tl.onset_robot_s;
+        if (!finite_time(tl.clip_start_t)) tl.clip_start_t = 0;
+      }
     } else if (type == "motion_planned") {
       tl.motion_t = t;
       tl.fear_class = str(d, "fear_class");
@@ -138,7 +153,7 @@ TrialTimeline timeline_from_stored(const json& trial, const std::vector<store::M
     } else if (type == "speech") {
       speech_t = t;
       tl.speech_text = str(d, "text");
-      tl.speech_duration_s = std::clamp(num(d, "duration_s"), 0.0, 600.0);
+      tl.speech_duration_s = std::clamp(bounded(d, "duration_s", 0, 600), 0.0, 600.0);
     } else if (type == "trial_done") {
       have_done = true;
       tl.duration_s = t;

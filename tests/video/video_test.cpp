@@ -192,6 +192,23 @@ TEST(VideoBadInput, TrialWithoutMediaOrUnfinishedOrUnknown) {
             std::string::npos);
 }
 
+TEST(VideoBadInput, AbsurdStoredNumbersAreIgnoredNotDrawn) {
+  store::Store store(scratch_dir("video-absurd"));
+  const auto s = write_synthetic_trial(store, true, true, "absurd");
+  store.record_event(s.id, 900, "detections", 1.5,
+                     {{"view", 0}, {"boxes", nlohmann::json::array({{{"label", "x"}, {"box", {1e300, -1e300, 5, 5}}},
+                                                                    {{"label", "y"}, {"box", {10, 10, 5, 5}}}})}});
+  store.record_event(s.id, 901, "joints", 1.5, {{"angles", {{"HeadYaw", 1e308}, {"LShoulderPitch", 0.5}}}});
+  store.record_event(s.id, 902, "frame", 0.7, {{"view", 1e300}, {"head_yaw_deg", 1e300}, {"t_s", -1e300}});
+  const auto tl = video::load_timeline(store, s.id);
+  ASSERT_EQ(tl.views[0].boxes.size(), 1u);  // only the sane box
+  EXPECT_EQ(tl.views[0].boxes[0].label, "y");
+  video::FrameRenderer r(tl, kinematics::nao_model_default(), 320, 240);
+  for (double t : {0.0, 1.5, 3.0}) EXPECT_EQ(r.render(t).cols, 320);
+  const auto track = video::mix_track(8000, 1.0, {{{8000, {std::vector<float>(100, 0.5f)}}, 1e300, 1.0f}});
+  EXPECT_EQ(track.size(), 8000u);
+}
+
 TEST(VideoBadInput, MissingOrFailingFfmpegIsAClearError) {
   const auto dir = scratch_dir("video-ffmpeg");
   store::Store store(dir);
