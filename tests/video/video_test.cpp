@@ -253,7 +253,8 @@ Probe probe(const fs::path& file) {
 }
 
 std::vector<float> decoded_audio(const fs::path& file, const fs::path& wav, int rate) {
-  std::system(("ffmpeg -v error -y -i '" + file.string() + "' -ac 1 -ar " + std::to_string(rate) + " '" + wav.string() + "'").c_str());
+  const std::string cmd = "ffmpeg -v error -y -i '" + file.string() + "' -ac 1 -ar " + std::to_string(rate) + " '" + wav.string() + "'";
+  if (std::system(cmd.c_str()) != 0) return {};
   return audio::read_audio(wav).channels.at(0);
 }
 
