@@ -7,37 +7,29 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "core/audio/audio_error.hpp"
 #include "core/audio/audio_io.hpp"
 #include "core/audio/mic_array.hpp"
 #include "core/audio/mic_array_simulator.hpp"
+#include "core/audio/sound_watcher.hpp"
 #include "core/config/config_loader.hpp"
+#include "core/kinematics/arm_retargeter.hpp"
+#include "core/kinematics/head_turn.hpp"
+#include "core/kinematics/nao_model.hpp"
 #include "core/pipeline/fear_module.hpp"
 #include "core/pipeline/scenario.hpp"
 #include "core/robot/naoqi_robot.hpp"
 #include "core/robot/sim_robot.hpp"
-
-// The modules below land on main independently; until all of them are in the tree the factory
-// reports which are missing instead of building a partial product.
-#if __has_include("core/audio/sound_watcher.hpp") && __has_include("core/kinematics/arm_retargeter.hpp") && \
-    __has_include("core/kinematics/head_turn.hpp") && __has_include("models/sound/sound_classifier.hpp") && \
-    __has_include("models/detector/detector.hpp") && __has_include("models/motion/motion_generator.hpp")
-#define STARTLE_PRODUCT_MODULES 1
-#include "core/audio/sound_watcher.hpp"
-#include "core/kinematics/arm_retargeter.hpp"
-#include "core/kinematics/head_turn.hpp"
-#include "core/kinematics/nao_model.hpp"
 #include "models/detector/detector.hpp"
 #include "models/motion/motion_generator.hpp"
 #include "models/sound/sound_classifier.hpp"
-#else
-#define STARTLE_PRODUCT_MODULES 0
-#endif
 
 namespace startle::pipeline {
 
-#if STARTLE_PRODUCT_MODULES
 namespace product {
 
 class WatcherHearing : public Hearing {
@@ -160,7 +152,6 @@ class HeadTurn : public TurnPlannerPort {
 };
 
 }  // namespace product
-#endif
 
 
 // The running product: robot + FearModule + scenario library.
@@ -173,14 +164,21 @@ class FearPipeline {
   const std::filesystem::path& scenario_dir() const { return scenario_dir_; }
   std::vector<Scenario> scenarios() const { return load_scenarios(scenario_dir_); }
 
-  // Sets the simulated scene and room, plays the scenario's sound; returns the trial id.
-  std::string start_scenario(const Scenario& s, std::uint64_t seed) {
+  const std::vector<std::string>& fear_classes() const { return fear_classes_; }
+
+  // Puts the scenario's photos and room around the simulated robot and resets its pose.
+  void set_scene(const Scenario& s) {
     if (!sim_) throw std::logic_error("scenarios need the simulated robot (robot.kind = sim)");
     robot::SceneCameraSpec scene = scene_base_;
     scene.objects = s.objects;
     sim_->set_scene(std::move(scene));
     sim_->set_noise_dbfs(s.noise_dbfs);
     sim_->reset_pose();
+  }
+
+  // Sets the simulated scene and room, plays the scenario's sound; returns the trial id.
+  std::string start_scenario(const Scenario& s, std::uint64_t seed) {
+    set_scene(s);
     const auto clip = audio::read_audio_resampled(s.sound_file, sim_->params().sample_rate, true);
     SoundEmission e;
     e.sample_rate = clip.sample_rate;
@@ -195,6 +193,33 @@ class FearPipeline {
     e.rt60_s = s.rt60_s;
     return fear_->start_scenario(s.name, e, seed, s.expected_verdict);
   }
+
+  // An operator trigger: the clip (any rate and channel count; cut to max_seconds) from that
+  // direction — played into the simulated room (in `scene`'s photos and room when given), or on
+  // NAO straight into a trial with that onset. Returns the trial id.
+  std::string trigger(const audio::AudioClip& clip, double azimuth_deg, double elevation_deg, const Scenario* scene,
+                      std::uint64_t seed, double max_seconds = 4) {
+    audio::check_clip(clip, "trigger sound");
+    if (clip.frames() == 0) throw audio::AudioError("trigger sound: the clip is empty");
+    if (!sim_) return fear_->trigger(clip, azimuth_deg, seed);
+    if (!std::isfinite(azimuth_deg) || !std::isfinite(elevation_deg))
+      throw std::invalid_argument("trigger direction must be finite");
+    if (scene) set_scene(*scene);
+    const int rate = sim_->params().sample_rate;
+    const auto mono = clip.sample_rate == rate ? clip.mono() : audio::resample(clip, rate).mono();
+    SoundEmission e;
+    e.sample_rate = rate;
+    e.mono = mono;
+    const auto max_frames = static_cast<std::size_t>(max_seconds * rate);
+    if (e.mono.size() > max_frames) e.mono.resize(max_frames);
+    e.azimuth_deg = azimuth_deg;
+    e.elevation_deg = elevation_deg;
+    if (scene) {
+      e.distance_m = scene->distance_m;
+      e.rt60_s = scene->rt60_s;
+    }
+    return fear_->start_scenario("", e, seed);  // a trigger (the scene is only the backdrop)
+  }
   std::string start_scenario(const std::string& name, std::uint64_t seed) {
     return start_scenario(find_scenario(scenario_dir_, name), seed);
   }
@@ -207,37 +232,12 @@ class FearPipeline {
   std::unique_ptr<FearModule> fear_;
   robot::SceneCameraSpec scene_base_;
   std::filesystem::path scenario_dir_;
+  std::vector<std::string> fear_classes_;
 };
 
 // Builds robot + models + FearModule from a validated config (sections robot, sim, pipeline,
 // fusion, scenarios). The module is started (listening) but not armed.
-// Which product modules are not in this build (empty when complete).
-inline std::string missing_product_modules() {
-  std::string m;
-#if !__has_include("core/audio/sound_watcher.hpp")
-  m += " core/audio (SoundWatcher)";
-#endif
-#if !__has_include("core/kinematics/arm_retargeter.hpp") || !__has_include("core/kinematics/head_turn.hpp")
-  m += " core/kinematics (ArmRetargeter, plan_head_turn)";
-#endif
-#if !__has_include("models/sound/sound_classifier.hpp")
-  m += " models/sound (SoundClassifier)";
-#endif
-#if !__has_include("models/detector/detector.hpp")
-  m += " models/detector (Detector)";
-#endif
-#if !__has_include("models/motion/motion_generator.hpp")
-  m += " models/motion (MotionGenerator)";
-#endif
-  return m;
-}
-
 inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg, EventBus& bus) {
-#if !STARTLE_PRODUCT_MODULES
-  (void)cfg;
-  (void)bus;
-  throw std::runtime_error("this build lacks modules the fear module needs:" + missing_product_modules());
-#else
   auto out = std::make_unique<FearPipeline>();
   const auto& pc = cfg.at("pipeline");
   const auto& sc = cfg.at("sim");
@@ -304,6 +304,7 @@ inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg
   c.classifier = std::make_shared<product::Classifier>(sound::load_sound_classifier(pc["sound_model"].get<std::string>()));
   c.detector = std::make_shared<product::ObjectDetector>(detector::load_detector(pc["detector"].get<std::string>()));
   c.motion = std::make_shared<product::Motion>(motion::MotionGenerator::load(pc["motion_models"].get<std::string>()));
+  out->fear_classes_ = c.motion->fear_classes();
   c.retarget = std::make_shared<product::Retarget>(model, pc["control_period_s"].get<double>(), 0.25);
   c.turn_planner = std::make_shared<product::HeadTurn>(model);
   c.scorer = std::make_shared<fusion::SourceScorer>(
@@ -331,7 +332,6 @@ inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg
   out->fear_ = std::make_unique<FearModule>(out->robot_, std::move(c), fp, bus, emitter);
   out->fear_->start();
   return out;
-#endif
 }
 
 }  // namespace startle::pipeline

@@ -221,6 +221,10 @@ void Store::update_trial(const std::string& id, const json& fields) {
     auto st = db_->prepare("UPDATE trials SET azimuth_deg=? WHERE id=?");
     st.bind(1, fields["azimuth_deg"].get<double>()).bind(2, id).run();
   }
+  if (fields.contains("info") && fields["info"].is_object()) {
+    auto st = db_->prepare("UPDATE trials SET info=? WHERE id=?");
+    st.bind(1, fields["info"].dump()).bind(2, id).run();
+  }
   tx.commit();
 }
 

@@ -79,7 +79,7 @@ class Store {
   bool has_trial(const std::string& id);
   void record_event(const std::string& trial_id, std::int64_t seq, const std::string& type, double t,
                     const nlohmann::json& data);
-  // Columns a stage fills in: verdict, sentence, azimuth_deg, fear_class, scenario.
+  // Columns a stage fills in: verdict, sentence, azimuth_deg, fear_class, scenario, info (object).
   void update_trial(const std::string& id, const nlohmann::json& fields);
   void set_timings(const std::string& trial_id, const std::map<std::string, double>& timings_ms);
   MediaInfo add_media(const std::string& trial_id, const std::string& name, const std::string& kind,

@@ -91,7 +91,12 @@ void TrialRecorder::record_or_throw(const pipeline::TrialEvent& e) {
   store_.record_event(e.trial_id, e.seq, e.type, e.t, e.data);
   copy_referenced_files(e);
   const json& d = e.data;
-  if (e.type == ev::kLoudSound && d.contains("azimuth_deg")) {
+  if (e.type == ev::kTrialStarted && d.is_object()) {
+    // The fear module's state events open a trial before trial_started names its scenario.
+    json fields = {{"info", d}};
+    if (d.contains("scenario")) fields["scenario"] = d["scenario"];
+    store_.update_trial(e.trial_id, fields);
+  } else if (e.type == ev::kLoudSound && d.contains("azimuth_deg") && !d.value("ignored", false)) {
     store_.update_trial(e.trial_id, {{"azimuth_deg", d["azimuth_deg"]}});
   } else if (e.type == ev::kMotionPlanned && d.contains("fear_class")) {
     store_.update_trial(e.trial_id, {{"fear_class", d["fear_class"]}});

@@ -1,5 +1,5 @@
 // Everything the REST routes work with, owned by the ServerApp: the store, auth, streams, the
-// scenario library, the trial controller (absent until the fear module is wired), the live
+// scenario library, the trial controller (absent when the fear module could not be built), the live
 // config and the active study session.
 #pragma once
 #include <chrono>
@@ -61,6 +61,7 @@ struct ApiContext {
   ConfigState& config;
   ActiveSession& session;
   nlohmann::json openapi;
+  std::string controller_missing;  // why there is no controller (the 503's detail)
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
 

@@ -9,7 +9,7 @@ using nlohmann::json;
 TrialController& controller_of(ApiContext& ctx) {
   if (!ctx.controller)
     throw HttpError(http::status::service_unavailable, "no trial controller in this server",
-                    "the fear module is not wired into this build");
+                    ctx.controller_missing.empty() ? "the fear module is not running" : ctx.controller_missing);
   return *ctx.controller;
 }
 

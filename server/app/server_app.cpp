@@ -53,7 +53,8 @@ ServerApp::ServerApp(const config::Config& cfg, pipeline::EventBus& bus, TrialCo
   config_ = std::make_unique<ConfigState>(cfg, data_dir / "config.json");
   ctx_ = std::unique_ptr<ApiContext>(new ApiContext{
       *store_, *auth_, *hub_, *scenarios_, controller_, *config_, session_,
-      load_openapi(options.openapi_file.empty() ? home / "server" / "openapi.json" : options.openapi_file)});
+      load_openapi(options.openapi_file.empty() ? home / "server" / "openapi.json" : options.openapi_file),
+      options.controller_missing});
   recorder_ = std::make_unique<store::TrialRecorder>(*store_, [this] { return session_.get(); });
 
   add_api_routes(router_, *ctx_);

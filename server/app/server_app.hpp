@@ -28,6 +28,7 @@ struct ServerAppOptions {
   std::ostream* announce = nullptr;         // where a newly generated token is printed once
   std::filesystem::path scenarios_dir;      // built-in scenarios (default <home>/config/scenarios)
   std::filesystem::path openapi_file;       // default <home>/server/openapi.json
+  std::string controller_missing;           // without a controller: why (reported by 503s)
 };
 
 class ServerApp {

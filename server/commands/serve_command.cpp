@@ -10,6 +10,7 @@
 #include "core/pipeline/event_bus.hpp"
 #include "core/util/logging.hpp"
 #include <spdlog/spdlog.h>
+#include "server/app/fear_trial_controller.hpp"
 #include "server/app/server_app.hpp"
 #include "server/cli/command_registry.hpp"
 
@@ -20,6 +21,7 @@ struct ServeOptions {
   std::vector<std::string> overrides;
   int port = -1;
   std::string bind;
+  bool no_fear = false;
 };
 
 // The config file, then the document saved by PUT /api/config in the data dir, then --set.
@@ -54,11 +56,23 @@ int serve(const ServeOptions& o) {
   setup_logging(cfg.at("log.level").get<std::string>(), cfg.at("log.file").get<std::string>());
 
   pipeline::EventBus bus;
-  // The fear module (TrialController) is wired here once core/pipeline provides it; until then
-  // the control and run routes answer 503.
-  server::TrialController* controller = nullptr;
-
   server::ServerAppOptions options;
+  // The fear module on the configured robot. Without it (a model or the robot could not be set
+  // up) the server still serves the dashboard, trials and studies; control routes answer 503.
+  std::unique_ptr<server::FearTrialController> fear;
+  if (o.no_fear) {
+    options.controller_missing = "started with --no-fear";
+  } else {
+    try {
+      fear = std::make_unique<server::FearTrialController>(cfg, bus);
+      spdlog::info("fear module ready on the {} robot", cfg.at("robot.kind").get<std::string>());
+    } catch (const std::exception& e) {
+      spdlog::error("the fear module could not be started: {}", e.what());
+      options.controller_missing = std::string("the fear module could not be started: ") + e.what();
+    }
+  }
+  server::TrialController* controller = fear.get();
+
   if (!o.bind.empty()) options.bind = o.bind;
   if (o.port >= 0) options.port = static_cast<unsigned short>(o.port);
   options.announce = &std::cout;
@@ -87,6 +101,7 @@ startle::cli::CommandRegistration registration{{"", "serve", "Run the server (de
   app.add_option("--port", o->port, "TCP port, 0 for any free port (overrides server.port)")->check(CLI::Range(0, 65535));
   app.add_option("--bind", o->bind, "address to bind (overrides server.bind)");
   app.add_option("--set", o->overrides, "override a config value: KEY.PATH=VALUE (repeatable)");
+  app.add_flag("--no-fear", o->no_fear, "serve without the fear module (no robot, no models; control routes answer 503)");
   return [o] { return serve(*o); };
 }}};
 

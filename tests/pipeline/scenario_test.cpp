@@ -86,7 +86,6 @@ TEST(Scenarios, BadFilesGiveClearErrors) {
 // out-of-view bark gets 0.19 sneezing, which pairs with the visible person and beats the
 // "not in view" threshold). Re-enable once the classifier meets issue #4's accuracy.
 TEST(ScenariosEndToEnd, DISABLED_EveryScenarioGivesItsExpectedVerdict) {
-  if (!missing_product_modules().empty()) GTEST_SKIP() << "modules not in this build yet:" << missing_product_modules();
   const auto cfg = config::load_config(config::default_config_path());
   STARTLE_REQUIRE_PATH(cfg.at("pipeline.sound_model").get<std::string>());
   STARTLE_REQUIRE_PATH(cfg.at("pipeline.motion_models").get<std::string>());

@@ -219,6 +219,27 @@ TEST(TrialRecorder, AbortedTrialKeepsItsReason) {
   EXPECT_EQ((*t)["session_id"], nullptr);
 }
 
+// The fear module publishes state(triggered) and state(reacting) with the trial id before
+// trial_started: the scenario and start info still come from trial_started, and a sound ignored
+// during the trial does not overwrite the trial's azimuth.
+TEST(TrialRecorder, StateEventsBeforeTrialStartedStillGetTheScenario) {
+  Store s(test::scratch_dir("recorder-state-first"));
+  TrialRecorder rec(s, nullptr);
+  rec.record(event(1, "state", "t-s", {{"state", "triggered"}}));
+  rec.record(event(2, "state", "t-s", {{"state", "reacting"}}));
+  rec.record(event(3, "trial_started", "t-s", {{"scenario", "dog_bark"}, {"source", "scenario"}, {"seed", 4}}));
+  rec.record(event(4, "loud_sound", "t-s", {{"azimuth_deg", 33.0}, {"ignored", false}}));
+  rec.record(event(5, "loud_sound", "t-s", {{"azimuth_deg", -90.0}, {"ignored", true}, {"reason", "trial running"}}));
+  auto t = s.trial("t-s");
+  ASSERT_TRUE(t);
+  EXPECT_EQ((*t)["scenario"], "dog_bark");
+  EXPECT_DOUBLE_EQ((*t)["azimuth_deg"].get<double>(), 33.0);
+  EXPECT_EQ((*t)["events"].size(), 5u);
+  store::TrialFilter f;
+  f.scenario = "dog_bark";
+  EXPECT_EQ(s.trials(f)["total"], 1);
+}
+
 // A child process writes complete trials as fast as it can and reports each committed one on a
 // pipe; it is SIGKILLed in the middle of a later trial. Every reported trial must be intact.
 TEST(Store, SurvivesKillDashNineDuringATrial) {
