@@ -16,6 +16,7 @@ std::string object_phrase(const std::string& object) {
 }
 
 std::string verdict_sentence(const Verdict& verdict) {
+  if (!verdict.in_view && verdict.reason == "sound unsure") return "I'm not sure what that sound was, and I can't see what made it.";
   if (!verdict.in_view) return "I can't see what made that sound.";
   return "I think it was " + object_phrase(verdict.object) + ".";
 }

@@ -1,5 +1,5 @@
 // What NAO says once it has decided: "I think it was the dog." or, when the source is not in
-// view, "I can't see what made that sound."
+// view, "I can't see what made that sound." (and, when the sound itself was unsure, says so).
 #pragma once
 #include <string>
 

@@ -10,6 +10,8 @@ using nlohmann::json;
 SourceScorer::SourceScorer(RelationTable table, ScorerParams params) : table_(std::move(table)), params_(params) {
   if (!(params_.min_score >= 0 && params_.min_score <= 1)) throw FusionError("min_score must be in [0, 1]");
   if (!(params_.min_confidence >= 0 && params_.min_confidence <= 1)) throw FusionError("min_confidence must be in [0, 1]");
+  if (!(params_.min_sound_probability >= 0 && params_.min_sound_probability <= 1))
+    throw FusionError("min_sound_probability must be in [0, 1]");
 }
 
 namespace {
@@ -39,6 +41,7 @@ ScoreResult SourceScorer::score(const std::vector<SoundHypothesis>& sounds,
       p.confidence = clamp01(o.confidence);
       p.distance = std::isfinite(o.distance) ? std::clamp(o.distance, 0.0, 1.0) : 1.0;
       p.score = p.sound_probability * p.confidence * (1.0 - p.distance);
+      p.sound_sure = p.sound_probability >= params_.min_sound_probability;
       p.observation = static_cast<int>(i);
       result.pairs.push_back(std::move(p));
     }
@@ -50,18 +53,20 @@ ScoreResult SourceScorer::score(const std::vector<SoundHypothesis>& sounds,
                    [](const PairScore& a, const PairScore& b) { return a.score > b.score; });
 
   Verdict& v = result.verdict;
+  const auto best = std::find_if(result.pairs.begin(), result.pairs.end(), [](const PairScore& p) { return p.sound_sure; });
   if (result.pairs.empty()) {
     v.reason = "nothing valid in view";
-  } else if (result.pairs.front().score < params_.min_score || result.pairs.front().score <= 0) {
+  } else if (best == result.pairs.end()) {
+    v.reason = "sound unsure";
+  } else if (best->score < params_.min_score || best->score <= 0) {
     v.reason = "best score below threshold";
-    v.score = result.pairs.front().score;
+    v.score = best->score;
   } else {
-    const auto& best = result.pairs.front();
     v.in_view = true;
-    v.object = best.object;
-    v.instance = best.instance;
-    v.sound = best.sound;
-    v.score = best.score;
+    v.object = best->object;
+    v.instance = best->instance;
+    v.sound = best->sound;
+    v.score = best->score;
   }
   return result;
 }
@@ -98,7 +103,8 @@ json pie_slices(const std::vector<PairScore>& pairs, double others_share) {
 json to_json(const PairScore& p) {
   return {{"sound", p.sound},           {"object", p.object},         {"instance", p.instance},
           {"sound_probability", p.sound_probability}, {"confidence", p.confidence}, {"distance", p.distance},
-          {"score", p.score},           {"share", p.share},           {"observation", p.observation}};
+          {"score", p.score},           {"share", p.share},           {"observation", p.observation},
+          {"sound_sure", p.sound_sure}};
 }
 
 json to_json(const Verdict& v) {

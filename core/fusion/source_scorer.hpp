@@ -1,6 +1,7 @@
 // Eq. 2 of the paper: score = p(sound) x detector confidence x (1 - normalised distance) for
 // every (sound class, detected object) pair that Table 1 allows, and the verdict: the best
-// pair, or "not in view" when nothing valid scores at least `min_score`.
+// pair whose sound the classifier is sure of (p >= the "unsure" threshold), or "not in view" when
+// no such pair scores at least `min_score`.
 #pragma once
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -36,6 +37,7 @@ struct PairScore {
   double score = 0;
   double share = 0;       // score / sum of all pair scores (0 when the sum is 0)
   int observation = -1;   // index into the observations passed to score()
+  bool sound_sure = true; // p(sound) >= min_sound_probability: only such pairs can be the verdict
 };
 
 struct Verdict {
@@ -44,7 +46,9 @@ struct Verdict {
   std::string instance;
   std::string sound;      // the winning pair's sound class; empty when not in view
   double score = 0;
-  std::string reason;     // why "not in view": "nothing valid in view" / "best score below threshold"
+  // Why "not in view": "nothing valid in view", "sound unsure" (every valid pair's sound is below
+  // the classifier's unsure threshold) or "best score below threshold".
+  std::string reason;
   // The string reported as the trial's verdict: the object name or "not in view".
   std::string label() const { return in_view ? object : std::string(kNotInView); }
 };
@@ -57,6 +61,10 @@ struct ScoreResult {
 struct ScorerParams {
   double min_score = 0.05;       // best score below this -> "not in view"
   double min_confidence = 0.0;   // observations below this confidence are not candidates
+  // The sound classifier's "unsure" threshold (config sound.unsure_threshold, from the shipped
+  // model's MODEL.md): a pair whose p(sound) is below it is scored and shown but never the verdict,
+  // so a low-probability class cannot name an object that happens to be in view.
+  double min_sound_probability = 0.0;
 };
 
 class SourceScorer {

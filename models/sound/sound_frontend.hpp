@@ -13,7 +13,7 @@ namespace startle::sound {
 
 // Defaults: 64 mel bands, 25 ms frames every 20 ms (hop 320 at 16 kHz: half the time resolution
 // of the contract's default hop, which halves the network's cost with no loss for these classes),
-// 2 s windows; a 5 s clip is scored as 3 windows.
+// 2 s windows; a 5 s clip is scored as 4 windows (at most 1.2 s apart).
 inline audio::MelConfig default_sound_mel() {
   audio::MelConfig m;
   m.hop = 320;
@@ -23,7 +23,7 @@ inline audio::MelConfig default_sound_mel() {
 struct FrontendConfig {
   audio::MelConfig mel = default_sound_mel();  // sample rate, FFT, hop, n_mels, fmin/fmax
   int window_frames = 100;         // 2 s at hop 320
-  int hop_frames = 80;             // longer clips: windows spaced at most this far apart
+  int hop_frames = 60;             // longer clips: windows spaced at most this far apart (1.2 s)
   // "window_max": dB relative to each window's peak (level-independent, the built-in default);
   // "absolute": the dB values as they are (for ONNX models trained that way).
   std::string db_reference = "window_max";

@@ -104,6 +104,34 @@ TEST(SourceScorer, BestScoreBelowThresholdIsNotInView) {
   EXPECT_EQ(scorer(0.0).score(s, {{"dog", 1.0, 1.0}}).verdict.label(), "not in view");
 }
 
+// The classifier's "unsure" threshold: a pair whose sound probability is below it is still scored
+// (the pie chart shows it) but cannot be the verdict.
+TEST(SourceScorer, UnsureSoundsCannotWin) {
+  const auto unsure = [](double t) { return SourceScorer(RelationTable::load(startle::test::source_dir() / "config" / "relations.json"),
+                                                         ScorerParams{0.05, 0.0, t}); };
+  // Out-of-view bark heard with sneezing 0.19 while a person is in view: human/sneezing =
+  // 0.19 * 0.9 * (1 - 0.1) = 0.1539 >= 0.05, so without the gate the person would be blamed.
+  const std::vector<SoundHypothesis> s{{"dog_bark", 0.7}, {"sneezing", 0.19}};
+  const std::vector<ObjectObservation> o{{"human", 0.9, 0.1}};
+  EXPECT_EQ(unsure(0.0).score(s, o).verdict.label(), "human");
+  const auto r = unsure(0.5).score(s, o);
+  ASSERT_EQ(r.pairs.size(), 1u);
+  EXPECT_NEAR(r.pairs[0].score, 0.1539, 1e-12);
+  EXPECT_FALSE(r.pairs[0].sound_sure);
+  EXPECT_EQ(r.verdict.label(), "not in view");
+  EXPECT_EQ(r.verdict.reason, "sound unsure");
+  EXPECT_EQ(verdict_sentence(r.verdict), "I'm not sure what that sound was, and I can't see what made it.");
+  // A sure pair below an unsure one in score still wins: dog/bark 0.6*0.5*0.5 = 0.15 beats nothing,
+  // while human/glass 0.4*0.9*1 = 0.36 is unsure at 0.5.
+  const auto mixed = unsure(0.5).score({{"dog_bark", 0.6}, {"glass_breaking", 0.4}}, {{"human", 0.9, 0.0}, {"dog", 0.5, 0.5}});
+  ASSERT_EQ(mixed.pairs.size(), 3u);
+  EXPECT_EQ(mixed.pairs[0].object, "human");
+  EXPECT_EQ(mixed.verdict.label(), "dog");
+  EXPECT_EQ(mixed.verdict.sound, "dog_bark");
+  EXPECT_NEAR(mixed.verdict.score, 0.15, 1e-12);
+  EXPECT_THROW(unsure(1.5), FusionError);
+}
+
 TEST(SourceScorer, MinConfidenceDropsWeakDetections) {
   const auto r = scorer(0.0, 0.3).score({{"dog_bark", 1.0}}, {{"dog", 0.29, 0.0}, {"window", 0.31, 0.5}});
   ASSERT_EQ(r.pairs.size(), 1u);

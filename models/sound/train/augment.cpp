@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/audio/spectrogram.hpp"
+
 namespace startle::sound::train {
 
 Eigen::MatrixXf db_to_power(const Eigen::MatrixXf& db) {
@@ -26,6 +28,60 @@ Eigen::MatrixXf random_crop(const Eigen::MatrixXf& power, int frames, std::mt199
   start = std::clamp(start + std::uniform_int_distribution<int>(-step, step)(rng), 0, span);
   crop = power.middleCols(start, frames);
   return crop;
+}
+
+int stretched_crop_frames(int frames, const AugmentOptions& o, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  if (o.stretch_max <= 0 || u(rng) >= o.stretch_probability) return frames;
+  const double log_max = std::log1p(o.stretch_max);
+  const double factor = std::exp((2 * u(rng) - 1) * log_max);
+  return std::max(4, static_cast<int>(std::lround(frames * factor)));
+}
+
+Eigen::MatrixXf resample_frames(const Eigen::MatrixXf& power, int frames) {
+  const int m = static_cast<int>(power.rows()), t = static_cast<int>(power.cols());
+  if (t == frames || t == 0) return power;
+  Eigen::MatrixXf out(m, frames);
+  const double scale = frames > 1 ? static_cast<double>(t - 1) / (frames - 1) : 0.0;
+  for (int c = 0; c < frames; ++c) {
+    const double x = c * scale;
+    const int i = std::min(t - 1, static_cast<int>(x));
+    const int j = std::min(t - 1, i + 1);
+    const float a = static_cast<float>(x - i);
+    out.col(c) = (1 - a) * power.col(i) + a * power.col(j);
+  }
+  return out;
+}
+
+Eigen::MatrixXf shift_bands(const Eigen::MatrixXf& power, double bands) {
+  const int m = static_cast<int>(power.rows());
+  Eigen::MatrixXf out(m, power.cols());
+  for (int b = 0; b < m; ++b) {
+    const double x = std::clamp(b - bands, 0.0, static_cast<double>(m - 1));
+    const int i = static_cast<int>(x);
+    const int j = std::min(m - 1, i + 1);
+    const float a = static_cast<float>(x - i);
+    out.row(b) = (1 - a) * power.row(i) + a * power.row(j);
+  }
+  return out;
+}
+
+void band_limit(Eigen::MatrixXf& crop, const audio::MelConfig& mel, const AugmentOptions& o, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  if (o.bandlimit_probability <= 0 || u(rng) >= o.bandlimit_probability) return;
+  const double cutoff = o.bandlimit_min_hz + u(rng) * std::max(0.0, mel.fmax - o.bandlimit_min_hz);
+  const double lo = audio::hz_to_mel(mel.fmin), hi = audio::hz_to_mel(mel.fmax);
+  const int m = static_cast<int>(crop.rows());
+  for (int b = 0; b < m; ++b) {
+    const double centre = audio::mel_to_hz(lo + (b + 1) * (hi - lo) / (m + 1));
+    if (centre > cutoff) crop.row(b) *= 1e-6f;
+  }
+}
+
+void pitch_perturb(Eigen::MatrixXf& crop, const AugmentOptions& o, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  if (o.pitch_max_bands <= 0 || u(rng) >= o.pitch_probability) return;
+  crop = shift_bands(crop, (2 * u(rng) - 1) * o.pitch_max_bands);
 }
 
 void augment_power(Eigen::MatrixXf& crop, const std::vector<Eigen::MatrixXf>& backgrounds, double hop_s, const AugmentOptions& o, std::mt19937& rng) {

@@ -197,6 +197,16 @@ TrainResult train_sound_network(const std::vector<FeatureClip>& clips, const std
   std::vector<std::vector<float>> best_state;
   double best_score = -1, best_nll = 1e30;
   std::uniform_real_distribution<double> u(0, 1);
+  // A class-k crop: a random recording, a random clip of it, a (stretched) crop and a mel shift.
+  auto labelled_crop = [&](int k) {
+    const auto& recs = pools[k][std::uniform_int_distribution<std::size_t>(0, pools[k].size() - 1)(rng)];
+    const FeatureClip* c = recs[std::uniform_int_distribution<std::size_t>(0, recs.size() - 1)(rng)];
+    const int len = stretched_crop_frames(w, o.augment, rng);
+    Eigen::MatrixXf crop = resample_frames(random_crop(train_power[static_cast<std::size_t>(c - clips.data())], len, rng), w);
+    pitch_perturb(crop, o.augment, rng);
+    band_limit(crop, f.mel, o.augment, rng);
+    return crop;
+  };
   for (int epoch = 1; epoch <= o.max_epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
     const double progress_frac = o.max_epochs > 1 ? static_cast<double>(epoch - 1) / (o.max_epochs - 1) : 0.0;
@@ -219,11 +229,27 @@ TrainResult train_sound_network(const std::vector<FeatureClip>& clips, const std
           weights[i] = static_cast<float>(o.background_weight);
         } else {
           const int k = std::uniform_int_distribution<int>(0, n_classes - 1)(rng);
-          const auto& recs = pools[k][std::uniform_int_distribution<std::size_t>(0, pools[k].size() - 1)(rng)];
-          const FeatureClip* c = recs[std::uniform_int_distribution<std::size_t>(0, recs.size() - 1)(rng)];
-          crop = random_crop(train_power[static_cast<std::size_t>(c - clips.data())], w, rng);
+          crop = labelled_crop(k);
+          if (u(rng) < o.augment.mixup_probability) {
+            // Between-class mix: a second class below the first, targets by power share.
+            int k2 = std::uniform_int_distribution<int>(0, n_classes - 2)(rng);
+            if (k2 >= k) ++k2;
+            Eigen::MatrixXf other = labelled_crop(k2);
+            const double p1 = crop.mean(), p2 = other.mean();
+            if (p1 > 0 && p2 > 0) {
+              const double rel_db = -u(rng) * o.augment.mixup_max_rel_db;
+              const double gain = p1 / p2 * std::pow(10.0, rel_db / 10.0);
+              crop += static_cast<float>(gain) * other;
+              const float share = static_cast<float>(1.0 / (1.0 + std::pow(10.0, rel_db / 10.0)));
+              targets(i, k) = share;
+              targets(i, k2) = 1.0f - share;
+            } else {
+              targets(i, k) = 1.0f;
+            }
+          } else {
+            targets(i, k) = 1.0f;
+          }
           augment_power(crop, bg_power, hop_s, o.augment, rng);
-          targets(i, k) = 1.0f;
           labels[i] = k;
         }
         auto input = power_to_input(crop, f);
