@@ -1,5 +1,5 @@
-// Routes about the server itself: health, state, the OpenAPI document, token check, config,
-// connected stream clients, and the /ws endpoint's plain-HTTP answer.
+// Routes about the server itself: health, state, the OpenAPI document, token check, config, the
+// robot model, connected stream clients, and the /ws endpoint's plain-HTTP answer.
 #include <fstream>
 #include <sstream>
 
@@ -102,6 +102,22 @@ void add_system_routes(Router& r, ApiContext& ctx) {
     return json_response(req, http::status::ok,
                          {{"saved", saved}, {"restart_required", true},
                           {"detail", "validated and saved; it takes effect when startle restarts"}});
+  });
+
+  // The robot model the server runs with (joint limits, link lengths), for the dashboard's plots.
+  r.add(V::get, "/api/robot", [&ctx](const Request& req, const RouteMatch&) {
+    ctx.auth.require_read(req);
+    const json cfg = ctx.config.redacted();
+    const fs::path file = cfg.at("kinematics").at("model_file").get<std::string>();
+    std::ifstream in(file);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const json model = json::parse(ss.str(), nullptr, false);
+    if (!in || model.is_discarded() || !model.is_object() || !model.contains("joints"))
+      throw HttpError(http::status::internal_server_error, "cannot read the robot model", {{"file", file.string()}});
+    return json_response(req, http::status::ok,
+                         {{"name", model.value("name", "")}, {"joints", model["joints"]},
+                          {"lengths_mm", model.value("lengths_mm", json::object())}, {"file", file.string()}});
   });
 
   r.add(V::get, "/api/clients", [&ctx](const Request& req, const RouteMatch&) {
