@@ -1,0 +1,130 @@
+// Operator controls: token entry (asked once per tab), arm/disarm, stop, e-stop, fear-class mode,
+// sensitivity, and a trial triggered from an uploaded or recorded sound with an azimuth. Every
+// control is disabled until the server has accepted the token.
+import { getToken, setToken, clearToken, onTokenChange } from './token.js';
+import { recordWav } from './wav_recorder.js';
+
+export class Controls {
+  constructor(root, rest, { onMessage }) {
+    this.root = root;
+    this.rest = rest;
+    this.say = onMessage;
+    this.recorded = null;
+    const $ = (s) => root.querySelector(s);
+    this.$ = $;
+    $('#token-form').addEventListener('submit', async (ev) => {
+      ev.preventDefault();
+      const t = $('#token-input').value.trim();
+      if (!t) return;
+      if (await setToken(t)) { $('#token-input').value = ''; this.say('operator token accepted'); }
+      else this.say('the server refused this token', true);
+    });
+    $('#token-forget').addEventListener('click', () => clearToken());
+    onTokenChange(() => this.refreshEnabled());
+
+    const action = (id, path, body) => $(id).addEventListener('click', () => this.act(path, body));
+    action('#arm', '/api/control/arm');
+    action('#disarm', '/api/control/disarm');
+    action('#stop', '/api/control/stop', { reason: 'operator stop' });
+    action('#estop', '/api/control/estop');
+    $('#fear-mode').addEventListener('change', () => this.updateFearForm());
+    $('#fear-form').addEventListener('submit', (ev) => { ev.preventDefault(); this.setFearMode(); });
+    $('#sensitivity').addEventListener('change', () => this.setSensitivity());
+    $('#sensitivity').addEventListener('input', () => { $('#sensitivity-value').textContent = Number($('#sensitivity').value).toFixed(2); });
+    $('#trigger-form').addEventListener('submit', (ev) => { ev.preventDefault(); this.trigger(); });
+    $('#record').addEventListener('click', () => this.record());
+    this.refreshEnabled();
+  }
+
+  authorized() { return Boolean(getToken()); }
+
+  refreshEnabled() {
+    const ok = this.authorized();
+    for (const el of this.root.querySelectorAll('.op')) el.disabled = !ok;
+    for (const el of document.querySelectorAll('.op-global')) el.disabled = !ok;
+    this.$('#token-state').textContent = ok ? 'operator: signed in' : 'read-only (enter the operator token)';
+    this.$('#token-state').className = ok ? 'signed-in' : 'read-only';
+    this.$('#token-form').hidden = ok;
+    this.$('#token-forget').hidden = !ok;
+    this.updateFearForm();
+  }
+
+  // Reflects the controller state from /api/state or a state event.
+  showState(controller, fearClasses) {
+    const s = this.$('#controller-state');
+    if (!controller) { s.textContent = 'fear module not running on this server'; s.dataset.state = 'none'; return; }
+    s.textContent = `${controller.state}${controller.armed ? ' · armed' : ''}`;
+    s.dataset.state = controller.state;
+    if (fearClasses?.length) {
+      const sel = this.$('#fear-class');
+      if (sel.options.length !== fearClasses.length) sel.replaceChildren(...fearClasses.map((c) => new Option(c, c)));
+    }
+    // fear_class_mode: "random" | "fixed" | "per_sound" (with fixed_class / per_sound beside it).
+    const mode = typeof controller.fear_class_mode === 'string' ? controller.fear_class_mode : controller.fear_class_mode?.mode;
+    if (mode && document.activeElement?.closest('#fear-form') == null) {
+      this.$('#fear-mode').value = mode;
+      if (controller.fixed_class) this.$('#fear-class').value = controller.fixed_class;
+      if (controller.per_sound && Object.keys(controller.per_sound).length) this.$('#per-sound').value = JSON.stringify(controller.per_sound);
+      this.updateFearForm();
+    }
+    if (Number.isFinite(controller.sensitivity) && document.activeElement !== this.$('#sensitivity')) {
+      this.$('#sensitivity').value = controller.sensitivity;
+      this.$('#sensitivity-value').textContent = controller.sensitivity.toFixed(2);
+    }
+  }
+
+  updateFearForm() {
+    const mode = this.$('#fear-mode').value;
+    this.$('#fear-class').hidden = mode !== 'fixed';
+    this.$('#per-sound').hidden = mode !== 'per_sound';
+  }
+
+  async act(path, body) {
+    try {
+      const r = await this.rest.post(path, body);
+      this.say(`${path.split('/').pop()}: ok${r?.state?.state ? ` (${r.state.state})` : ''}`);
+    } catch (err) { this.say(`${path}: ${err.message} (HTTP ${err.status})`, true); }
+  }
+
+  async setFearMode() {
+    const mode = this.$('#fear-mode').value;
+    const body = { mode };
+    if (mode === 'fixed') body.class = this.$('#fear-class').value;
+    if (mode === 'per_sound') {
+      try { body.per_sound = JSON.parse(this.$('#per-sound').value || '{}'); } catch { this.say('per-sound map must be JSON', true); return; }
+    }
+    try { await this.rest.put('/api/control/fear_class', body); this.say(`fear class mode: ${mode}`); }
+    catch (err) { this.say(`fear class: ${err.message} (HTTP ${err.status})`, true); }
+  }
+
+  async setSensitivity() {
+    const value = Number(this.$('#sensitivity').value);
+    try { await this.rest.put('/api/control/sensitivity', { value }); this.say(`sensitivity ${value.toFixed(2)}`); }
+    catch (err) { this.say(`sensitivity: ${err.message} (HTTP ${err.status})`, true); }
+  }
+
+  async record() {
+    const secs = 3;
+    this.say(`recording ${secs} s…`);
+    try {
+      this.recorded = await recordWav(secs);
+      this.$('#recorded').textContent = `recorded ${(this.recorded.size / 1024).toFixed(0)} KiB`;
+      this.say('recorded; press "trigger" to use it');
+    } catch (err) { this.say(`recording failed: ${err.message}`, true); }
+  }
+
+  async trigger() {
+    const file = this.$('#trigger-sound').files[0];
+    const sound = file || this.recorded;
+    if (!sound) { this.say('choose or record a sound first', true); return; }
+    const form = new FormData();
+    form.append('sound', sound, file ? file.name : 'recorded.wav');
+    form.append('azimuth_deg', this.$('#trigger-azimuth').value);
+    const scene = this.$('#trigger-scene').value;
+    if (scene) form.append('scenario', scene);
+    const seed = this.$('#trigger-seed').value;
+    if (seed !== '') form.append('seed', seed);
+    try { const r = await this.rest.postForm('/api/trigger', form); this.say(`triggered trial ${r.trial_id}`); }
+    catch (err) { this.say(`trigger: ${err.message} (HTTP ${err.status})`, true); }
+  }
+}

@@ -1,0 +1,102 @@
+// The live dashboard: connection + token handling, the current trial (from /ws), operator
+// controls, the scenario library and the history list.
+import { Rest } from './rest.js';
+import { getToken, onTokenChange, setToken, takeTokenFromHash } from './token.js';
+import { WsClient } from './ws_client.js';
+import { connectionBadge } from './connection_badge.js';
+import { TrialView } from './trial_view.js';
+import { FrameView } from './frame_view.js';
+import { Controls } from './controls.js';
+import { ScenarioLibrary } from './scenarios.js';
+import { History } from './history.js';
+import { loadRobotModel } from './robot_model.js';
+
+const rest = new Rest(getToken);
+const log = document.getElementById('messages');
+
+function say(text, isError = false) {
+  const li = document.createElement('li');
+  li.textContent = `${new Date().toLocaleTimeString()} ${text}`;
+  if (isError) li.className = 'error';
+  log.prepend(li);
+  while (log.children.length > 30) log.lastChild.remove();
+}
+
+const view = new TrialView(document.getElementById('live-trial'), { live: true });
+const liveView = new FrameView(document.getElementById('live-view'), null);
+const controls = new Controls(document.getElementById('controls'), rest, { onMessage: say });
+const history = new History(document.getElementById('history-panel'), rest);
+const scenarios = new ScenarioLibrary(document.getElementById('scenario-panel'), rest, {
+  onMessage: say,
+  onList: (items) => {
+    const scene = document.getElementById('trigger-scene');
+    scene.replaceChildren(new Option('(current view)', ''), ...items.map((s) => new Option(s.name, s.name)));
+    history.loadFilterOptions(items).catch((err) => say(`sessions: ${err.message}`, true));
+  },
+});
+onTokenChange(() => { for (const b of document.querySelectorAll('.run-scenario')) b.disabled = !getToken(); });
+
+async function refreshState() {
+  const s = await rest.get('/api/state');
+  controls.showState(s.controller, s.fear_classes);
+  document.getElementById('session').textContent = s.active_session ? `session ${s.active_session}` : 'no active session';
+}
+
+let historyTimer = null;
+function refreshHistorySoon() {
+  clearTimeout(historyTimer);
+  historyTimer = setTimeout(() => history.refresh().catch((err) => say(`history: ${err.message}`, true)), 300);
+}
+
+const badge = connectionBadge(document.getElementById('connection'));
+new WsClient({
+  topics: ['trial', 'state', 'frames', 'joints', 'audio_level'],
+  rates: { frames: 10, joints: 25, audio_level: 20 },
+  onState: (state, connections) => {
+    badge(state, connections);
+    // After a (re)connect, catch up with what happened while the stream was down.
+    if (state === 'open') {
+      refreshState().catch((err) => say(`state: ${err.message}`, true));
+      refreshHistorySoon();
+    }
+  },
+  onMessage: (m) => {
+    if (m.type === 'state') {
+      controls.showState({ state: m.state, armed: m.armed });
+      refreshState().catch(() => {});
+      return;
+    }
+    if (m.type === 'audio_level') {
+      if (Number.isFinite(m.level_dbfs)) view.sound.setLevel(m.level_dbfs);
+      return;
+    }
+    if (m.type === 'frame' && (m.view === -1 || !m.trial)) return;  // live view: the binary half follows
+    if (m.type === 'error') { say(`stream: ${m.error}`, true); return; }
+    if (view.handle(m)) {
+      if (m.type === 'trial_started') say(`trial ${m.trial} started (${m.scenario || m.source})`);
+      if (m.type === 'trial_done' || m.type === 'trial_aborted') {
+        say(`trial ${m.trial} ${m.type === 'trial_done' ? `done: ${m.verdict}` : `aborted: ${m.reason}`}`);
+        refreshHistorySoon();
+      }
+    }
+  },
+  onFrame: (f) => {
+    if (f.view === -1) {
+      liveView.setJpeg(f.jpeg).catch(() => {});
+      document.getElementById('live-title').textContent = `live view · head yaw ${f.headYawDeg.toFixed(1)}°`;
+    } else view.handleFrame(f);
+  },
+});
+
+fetch('/api/health', { cache: 'no-store' }).then((r) => r.json()).then((h) => {
+  document.getElementById('version').textContent = h.version;
+}).catch(() => {});
+
+(async () => {
+  const fromHash = takeTokenFromHash();
+  if (fromHash && !(await setToken(fromHash))) say('the token in the link was refused', true);
+  controls.refreshEnabled();
+  try { view.setRobotModel(await loadRobotModel(rest)); } catch (err) { say(`robot model: ${err.message}`, true); }
+  await scenarios.refresh().catch((err) => say(`scenarios: ${err.message}`, true));
+  await history.refresh().catch((err) => say(`history: ${err.message}`, true));
+})();

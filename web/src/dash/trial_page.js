@@ -1,0 +1,48 @@
+// One stored trial replayed from the store: its events drive the same panels as the live view,
+// the captured images come from the trial's media, and every media file is linked.
+import { Rest, mediaUrl } from './rest.js';
+import { getToken } from './token.js';
+import { TrialView, flatten } from './trial_view.js';
+import { loadRobotModel } from './robot_model.js';
+
+const rest = new Rest(getToken);
+const id = new URLSearchParams(location.search).get('id');
+const root = document.getElementById('stored-trial');
+const status = document.getElementById('load-state');
+
+async function main() {
+  if (!id) throw new Error('no trial id in the address (trial.html?id=…)');
+  const view = new TrialView(root, { live: false });
+  try { view.setRobotModel(await loadRobotModel(rest)); } catch (err) { status.textContent = `robot model: ${err.message}`; }
+  const t = await rest.get(`/api/trials/${encodeURIComponent(id)}`);
+  view.reset(t.id);
+  document.title = `startle · trial ${t.id}`;
+  const meta = document.getElementById('trial-meta');
+  const started = new Date(t.started_at * 1000).toLocaleString();
+  meta.textContent = `${t.scenario || '(trigger)'} · ${t.status}${t.abort_reason ? ` (${t.abort_reason})` : ''} · started ${started}` +
+    `${t.session_id ? ` · session ${t.session_id}` : ''}`;
+  for (const e of t.events) view.handle(flatten(t.id, e));
+  if (t.status !== 'done' && t.status !== 'aborted') root.dataset.done = t.status;
+  const images = new Set(t.media.map((m) => m.name));
+  await Promise.all([0, 1, 2].map((i) => (images.has(`view${i}.jpg`)
+    ? view.views[i].setImageUrl(mediaUrl(t.id, `view${i}.jpg`)) : Promise.resolve())));
+  const list = document.getElementById('media-list');
+  list.replaceChildren(...t.media.map((m) => {
+    const li = document.createElement('li');
+    const a = document.createElement('a');
+    a.href = mediaUrl(t.id, m.name);
+    a.textContent = m.name;
+    li.append(a, ` ${m.kind}, ${(m.bytes / 1024).toFixed(1)} KiB`);
+    return li;
+  }));
+  const events = document.getElementById('event-list');
+  events.replaceChildren(...t.events.map((e) => {
+    const li = document.createElement('li');
+    li.textContent = `${e.t.toFixed(3)} s  #${e.seq} ${e.type}`;
+    return li;
+  }));
+  status.textContent = `${t.events.length} events replayed`;
+  root.dataset.loaded = 'yes';
+}
+
+main().catch((err) => { status.textContent = `cannot load the trial: ${err.message}`; status.className = 'error'; });
