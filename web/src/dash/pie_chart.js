@@ -25,6 +25,8 @@ export class PieChart {
   }
 
   clear() {
+    this.scored = false;
+    this.pie = [];
     this.winner = null;
     this.labels = [];
     this.set([], null);
@@ -48,14 +50,14 @@ export class PieChart {
     this.chart.canvas.dataset.labels = JSON.stringify(this.labels);
     this.chart.canvas.dataset.winner = this.winner || '';
     this.chart.canvas.setAttribute('aria-label', pie.map((s) => `${s.label} ${(s.share * 100).toFixed(0)} %`).join(', '));
-    if (pie.length) {
-      this.caption.textContent = this.winner ? `winner: ${this.winner}` : 'no winner in view';
+    if (this.scored) {
+      this.caption.textContent = !pie.length ? 'no pair could be scored' : this.winner ? `winner: ${this.winner}` : 'no winner in view';
       this.caption.dataset.state = 'ready';
     }
   }
 
   // Called when the pair scores arrive before the verdict: the best pair is provisional.
-  setScores(scores) { this.pie = scores.pie || []; this.set(this.pie, null); }
+  setScores(scores) { this.scored = true; this.pie = scores.pie || []; this.set(this.pie, null); }
 
   setVerdict(verdict) {
     const label = verdict.in_view && verdict.instance && verdict.sound ? `${verdict.instance} / ${verdict.sound}` : null;
