@@ -40,8 +40,7 @@ export class Controls {
 
   refreshEnabled() {
     const ok = this.authorized();
-    for (const el of this.root.querySelectorAll('.op')) el.disabled = !ok;
-    for (const el of document.querySelectorAll('.op-global')) el.disabled = !ok;
+    for (const el of document.querySelectorAll('.op')) el.disabled = !ok;
     this.$('#token-state').textContent = ok ? 'operator: signed in' : 'read-only (enter the operator token)';
     this.$('#token-state').className = ok ? 'signed-in' : 'read-only';
     this.$('#token-form').hidden = ok;

@@ -56,13 +56,14 @@ export class ScenarioLibrary {
     const row = document.createElement('fieldset');
     row.className = 'object-row';
     row.innerHTML = `
-      <label>object <select class="obj-object">${OBJECTS.map((o) => `<option>${o}</option>`).join('')}</select></label>
-      <label>photo <input type="file" class="obj-photo" accept="image/jpeg,image/png" required></label>
-      <label>azimuth ° <input type="number" class="obj-azimuth" min="-180" max="180" step="any" value="0" required></label>
-      <label>distance m <input type="number" class="obj-distance" min="0.3" max="30" step="any" value="2"></label>
-      <label>height m <input type="number" class="obj-height" min="0.05" max="5" step="any" value="0.6"></label>
-      <button type="button" class="remove-object">remove</button>`;
+      <label>object <select class="op obj-object">${OBJECTS.map((o) => `<option>${o}</option>`).join('')}</select></label>
+      <label>photo <input type="file" class="op obj-photo" accept="image/jpeg,image/png" required></label>
+      <label>azimuth ° <input type="number" class="op obj-azimuth" min="-180" max="180" step="any" value="0" required></label>
+      <label>distance m <input type="number" class="op obj-distance" min="0.3" max="30" step="any" value="2"></label>
+      <label>height m <input type="number" class="op obj-height" min="0.05" max="5" step="any" value="0.6"></label>
+      <button type="button" class="op remove-object">remove</button>`;
     row.querySelector('.remove-object').addEventListener('click', () => row.remove());
+    for (const el of row.querySelectorAll('.op')) el.disabled = !this.rest.tokenSource();
     this.objects.append(row);
   }
 
