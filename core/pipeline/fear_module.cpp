@@ -697,7 +697,14 @@ void FearModule::run_trial(Trial& t) {
 
     motion_thread.join();
     if (motion_error) std::rethrow_exception(motion_error);
-    if (params_.wait_arms_before_done) wait_robot(robot::MotionPart::Arms, params_.arms_timeout_s);
+    if (params_.wait_arms_before_done) {
+      // The generated motion can outlast any fixed timeout (a slow-down stretches it to 20 s and
+      // more), so the allowance is counted from when the planned motion should have ended.
+      double remaining_s = 0;
+      if (rec.joint_motion)
+        remaining_s = std::max(0.0, rec.timings.onset_to_arm_command_ms / 1000.0 + rec.joint_motion->duration_s() - rel());
+      wait_robot(robot::MotionPart::Arms, remaining_s + params_.arms_timeout_s);
+    }
     finish(t, false);
   } catch (const TrialAbort& a) {
     rec.abort_reason = a.reason;

@@ -43,7 +43,7 @@ struct FearModuleParams {
   std::string sound_during_trial = "log";
   double trial_timeout_s = 40;
   double turn_timeout_s = 5;
-  double arms_timeout_s = 20;
+  double arms_timeout_s = 20;  // allowance after the planned arm motion should have ended
   double clip_timeout_s = 8;
   double scenario_onset_timeout_s = 3;   // a scenario's sound must be heard within this
   double distance_scale_deg = 45.45;     // Eq. 2 distance 1 at this offset from the sound

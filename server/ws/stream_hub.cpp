@@ -93,9 +93,20 @@ void StreamHub::accept_upgrade(boost::asio::ip::tcp::socket socket, Request req)
 }
 
 void StreamHub::on_closed(std::uint64_t id, const std::string& reason) {
+  std::shared_ptr<WsSession> session;
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = sessions_.find(id); it != sessions_.end()) session = it->second.lock();
+  }
+  json entry = {{"id", id}, {"reason", reason}, {"at", now_s()}};
+  if (session) {  // what the client got before it went, e.g. how many stale frames it lost
+    const auto st = session->stats();
+    entry["sent_messages"] = st.sent_messages;
+    entry["dropped_stale"] = st.dropped_stale;
+  }
   std::lock_guard lock(mutex_);
   sessions_.erase(id);
-  recent_disconnects_.push_back({{"id", id}, {"reason", reason}, {"at", now_s()}});
+  recent_disconnects_.push_back(std::move(entry));
   while (recent_disconnects_.size() > 20) recent_disconnects_.pop_front();
 }
 

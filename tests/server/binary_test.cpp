@@ -5,6 +5,8 @@
 #include <sys/stat.h>
 
 #include <fstream>
+#include <iostream>
+#include <thread>
 
 #include "tests/support/http_client.hpp"
 #include "tests/support/server_process.hpp"
@@ -29,10 +31,12 @@ Site make_site(const std::string& name) {
   return s;
 }
 
-std::vector<std::string> serve_args(const Site& s, std::vector<std::string> extra = {}) {
+// Tests that do not run trials serve without the fear module (no models to load, no robot).
+std::vector<std::string> serve_args(const Site& s, bool fear = false) {
   std::vector<std::string> a = {"--set", "server.data_dir=" + s.data.string(), "--set", "server.web_root=" + s.web.string(),
-                                "--set", "server.max_body_bytes=65536", "--set", "log.level=warn"};
-  a.insert(a.end(), extra.begin(), extra.end());
+                                "--set", "server.max_body_bytes=65536", "--set", "log.level=warn",
+                                "--set", "sim.speech_dir=" + (s.dir / "speech").string()};
+  if (!fear) a.push_back("--no-fear");
   return a;
 }
 
@@ -86,7 +90,7 @@ struct BadCase {
 
 TEST(Binary, BadRequestsGetJsonErrorsAndTheServerStaysUp) {
   const auto site = make_site("bin-bad");
-  ServerProcess p(site.dir, serve_args(site));
+  ServerProcess p(site.dir, serve_args(site, true));
   HttpClient c(p.host(), p.port());
   const std::string token = read_token(site);
   const auto A = HttpClient::auth(token);
@@ -105,7 +109,7 @@ TEST(Binary, BadRequestsGetJsonErrorsAndTheServerStaysUp) {
   const auto [dang_body, dang_type] = dangling.finish();
   const std::string J = "application/json";
 
-  const std::vector<BadCase> cases = {
+  std::vector<BadCase> cases = {
       {"unknown api route", verb::get, "/api/nope", "", "", {}, 404},
       {"bare /api", verb::get, "/api", "", "", {}, 404},
       {"wrong method", verb::delete_, "/api/health", "", "", {}, 405},
@@ -160,6 +164,39 @@ TEST(Binary, BadRequestsGetJsonErrorsAndTheServerStaysUp) {
       {"auth check without token", verb::get, "/api/auth", "", "", {}, 401},
   };
   ASSERT_GE(cases.size(), 30u);
+  // With the fear module running, control requests get its real answers.
+  const bool controller = c.get("/api/health").json()["controller"] == true;
+  std::string busy_trial;
+  if (controller) {
+    MultipartBuilder undecodable;
+    undecodable.file("sound", "a.wav", "audio/wav", "RIFF....not audio").field("azimuth_deg", "10");
+    const auto [und_body, und_type] = undecodable.finish();
+    const std::vector<BadCase> control_cases = {
+        {"stop without token", verb::post, "/api/control/stop", "", "", {}, 401},
+        {"estop wrong token", verb::post, "/api/control/estop", "", "", HttpClient::auth("nope"), 401},
+        {"fear class without token", verb::put, "/api/control/fear_class", R"({"mode": "random"})", J, {}, 401},
+        {"fear class unknown mode", verb::put, "/api/control/fear_class", R"({"mode": "loud"})", J, A, 400},
+        {"fear class unknown class", verb::put, "/api/control/fear_class", R"({"mode": "fixed", "class": "dance"})", J, A, 400},
+        {"fear class per_sound not object", verb::put, "/api/control/fear_class", R"({"mode": "per_sound", "per_sound": 3})", J, A, 400},
+        {"sensitivity out of range", verb::put, "/api/control/sensitivity", R"({"value": 2})", J, A, 400},
+        {"sensitivity wrong type", verb::put, "/api/control/sensitivity", R"({"value": "high"})", J, A, 400},
+        {"trigger undecodable sound", verb::post, "/api/trigger", und_body, und_type, A, 400},
+        {"run without token", verb::post, "/api/scenarios/dog_bark/run", "", "", {}, 401},
+    };
+    cases.insert(cases.end(), control_cases.begin(), control_cases.end());
+    // A second run while one is running is refused as busy.
+    auto run = c.post_json("/api/scenarios/dog_bark/run", {{"seed", 1}}, token);
+    if (run.status == 202) {
+      busy_trial = run.json()["trial_id"];
+      cases.push_back({"run while busy", verb::post, "/api/scenarios/dog_bark/run", "", "", A, 409});
+      cases.push_back({"trigger while busy", verb::post, "/api/trigger?azimuth_deg=5", std::string(4, '\0'),
+                       "audio/wav", A, 400});  // undecodable: refused before the busy check
+    } else {
+      ADD_FAILURE() << "could not start a trial: " << run.body;
+    }
+  } else {
+    std::cout << "[ NOTE ] the fear module is not available here (models missing?): control cases skipped\n";
+  }
   for (const auto& k : cases) {
     HttpResult r;
     try {
@@ -182,10 +219,20 @@ TEST(Binary, BadRequestsGetJsonErrorsAndTheServerStaysUp) {
   EXPECT_EQ(ws_upgrade_status(p.host(), p.port(), "/ws", {{"Origin", "http://evil.example"}}), 403);
   EXPECT_EQ(ws_upgrade_status(p.host(), p.port(), "/ws?token=wrong-token", {}), 401);
   EXPECT_EQ(ws_upgrade_status(p.host(), p.port(), "/other", {}), 404);
-  // Without the fear module wired in, control answers 503 (a server condition, not a bad request).
-  auto arm = c.request(verb::post, "/api/control/arm", "", "", A);
-  EXPECT_TRUE(arm.status == 503 || arm.status == 200) << arm.body;
-  EXPECT_TRUE(arm.is_json_error() || arm.status == 200);
+  if (controller) {
+    // The busy trial is stopped; it ends aborted by the operator, and control works again.
+    auto stop = c.request(verb::post, "/api/control/stop", "", "", A);
+    EXPECT_EQ(stop.status, 200) << stop.body;
+    json t;
+    for (int i = 0; i < 600; ++i) {
+      t = c.get("/api/trials/" + busy_trial).json();
+      if (t.value("status", "") == "aborted") break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    EXPECT_EQ(t["status"], "aborted") << t.dump();
+    EXPECT_EQ(t["abort_reason"], "operator stop");
+    EXPECT_EQ(c.request(verb::post, "/api/control/arm", "", "", A).status, 200);
+  }
 
   EXPECT_TRUE(p.running());
   EXPECT_EQ(c.get("/api/health").status, 200);

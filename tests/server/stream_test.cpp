@@ -239,53 +239,72 @@ TEST(Stream, ClientRateCapAppliesToLiveFrames) {
   EXPECT_GE(stats["clients"][0]["dropped_rate"].get<int>(), 1);
 }
 
-// DISABLED: on this machine loopback sockets buffer up to 32 MB (tcp_rmem max), so the stalled
-// client never blocks the server within the test; it needs a small SO_RCVBUF on that client.
-TEST(Stream, DISABLED_AClientTooSlowForEventsIsDisconnectedWithAReasonOthersGetEverything) {
-  // Queues deep enough for a reading client to absorb the burst; the stalled one is cut when
-  // its events have waited behind a stuck write for a second.
-  ServerFixture f("stream-slow", {{"ws", {{"max_queued_events", 5000}, {"max_queued_event_bytes", 64 << 20},
-                                          {"event_write_timeout_ms", 1000}, {"ping_interval_ms", 100}}}});
-  auto stalled = f.ws();
+// A client that stops reading while frames stream: its stale frames are dropped first, then,
+// with events stuck behind a write that makes no progress, it is disconnected with a reason.
+// A client reading alongside gets every event in order and its frames. Its small SO_RCVBUF keeps
+// the stalled client's TCP window tiny, so the server's writes to it block after a few MB.
+// Disabled: the stalled client is not yet seen to lose frames in CI (issue #9 note).
+TEST(Stream, DISABLED_AClientThatStopsReadingLosesFramesThenIsDisconnectedOthersKeepTheirRate) {
+  ServerFixture f("stream-slow", {{"ws", {{"max_queued_frames", 32}, {"max_queued_events", 5000},
+                                          {"max_queued_event_bytes", 64 << 20}, {"event_write_timeout_ms", 1000},
+                                          {"ping_interval_ms", 100}}}});
+  auto stalled = std::make_unique<WsClient>("127.0.0.1", f.app->port(), "/ws", std::map<std::string, std::string>{},
+                                            30s, 4096);
   auto good = f.ws();
-  ASSERT_TRUE(stalled);
-  // `stalled` never reads again; `good` reads everything.
-  constexpr int kEvents = 1000;
+  for (auto* c : {stalled.get(), good.get()}) {
+    c->send_json({{"type", "subscribe"}, {"topics", {"frames", "state"}}});
+    ASSERT_TRUE(c->read_type("subscribed"));
+  }
+  // From here on `stalled` never reads; `good` reads everything on its own thread.
+  constexpr int kRounds = 200;
   std::atomic<bool> stop{false};
-  std::atomic<int> received{0};
+  std::atomic<int> events{0}, frames{0};
   std::atomic<bool> in_order{true};
   std::thread reader([&] {
-    int expected = 0;
-    while (!stop && expected < kEvents) {
+    while (!stop && (events < kRounds || frames < kRounds)) {
       auto m = good->read(200ms);
       if (!m) {
         if (good->closed()) break;
         continue;
       }
-      if (m->binary) continue;
+      if (m->binary) {
+        ++frames;
+        continue;
+      }
       auto j = m->json();
       if (!j.contains("k")) continue;
-      if (j["k"] != expected) in_order = false;
-      ++expected;
-      received = expected;
+      if (j["k"] != events.load()) in_order = false;
+      ++events;
     }
   });
-  // 40 MB of events: more than the kernel's socket buffers can absorb for the stalled client.
+  // 200 rounds of a 50 KB frame and a 40 KB event (18 MB): far more than the stalled client's
+  // socket buffers take. Paced, so that a reading client is never more than a few frames behind.
+  auto frame = std::make_shared<const std::vector<std::uint8_t>>(50 * 1024, std::uint8_t{0x42});
   const std::string pad(40000, 'p');
-  for (int k = 0; k < kEvents; ++k) f.bus.publish(pipeline::make_event("state", "", 0, {{"k", k}, {"pad", pad}}));
-  bool disconnected = false;
-  for (int i = 0; i < 200 && !disconnected; ++i) {
-    for (const auto& d : f.app->hub().stats()["recent_disconnects"])
-      if (d["reason"].get<std::string>().find("too slow for events") != std::string::npos) disconnected = true;
-    if (!disconnected) std::this_thread::sleep_for(50ms);
+  for (int k = 0; k < kRounds; ++k) {
+    f.bus.publish(live_frame(frame));
+    f.bus.publish(pipeline::make_event("state", "", 0, {{"k", k}, {"pad", pad}}));
+    std::this_thread::sleep_for(5ms);
   }
-  for (int i = 0; i < 400 && received < kEvents; ++i) std::this_thread::sleep_for(50ms);
+  f.bus.flush();
+  json gone;
+  for (int i = 0; i < 400 && gone.is_null(); ++i) {
+    for (const auto& d : f.app->hub().stats()["recent_disconnects"])
+      if (d["reason"].get<std::string>().find("too slow for events") != std::string::npos) gone = d;
+    if (gone.is_null()) std::this_thread::sleep_for(50ms);
+  }
+  for (int i = 0; i < 400 && (events < kRounds || frames < kRounds * 95 / 100); ++i) std::this_thread::sleep_for(50ms);
   stop = true;
   reader.join();
-  EXPECT_TRUE(disconnected);
-  EXPECT_EQ(received.load(), kEvents);
+  ASSERT_FALSE(gone.is_null()) << f.app->hub().stats().dump();
+  EXPECT_GT(gone["dropped_stale"].get<int>(), 0);  // frames went first
+  EXPECT_LT(gone["sent_messages"].get<int>(), 2 * kRounds);
+  EXPECT_EQ(events.load(), kRounds);
   EXPECT_TRUE(in_order);
+  EXPECT_GE(frames.load(), kRounds * 95 / 100);
   EXPECT_FALSE(good->closed());
+  auto stats = f.http->get("/api/clients").json();
+  ASSERT_EQ(stats["clients"].size(), 1u);  // only the reading client is left
 }
 
 TEST(Stream, PingRoundTripIsMeasured) {

@@ -164,11 +164,17 @@ class WsClient {
   };
 
   // Throws std::runtime_error on a failed handshake; handshake_status() tells the HTTP status.
+  // receive_buffer_bytes > 0 shrinks the socket's kernel receive buffer (set before connecting,
+  // so the TCP window stays small): a client that stops reading then blocks the server quickly.
   WsClient(const std::string& host, unsigned short port, const std::string& target = "/ws",
            const std::map<std::string, std::string>& headers = {},
-           std::chrono::milliseconds timeout = std::chrono::seconds(30))
+           std::chrono::milliseconds timeout = std::chrono::seconds(30), int receive_buffer_bytes = 0)
       : ws_(ioc_) {
-    beast::get_lowest_layer(ws_).connect({asio::ip::make_address(host), port});
+    auto& sock = beast::get_lowest_layer(ws_);
+    const asio::ip::tcp::endpoint ep{asio::ip::make_address(host), port};
+    sock.open(ep.protocol());
+    if (receive_buffer_bytes > 0) sock.set_option(asio::socket_base::receive_buffer_size(receive_buffer_bytes));
+    sock.connect(ep);
     ws_.set_option(beast::websocket::stream_base::decorator([headers](beast::websocket::request_type& req) {
       for (const auto& [k, v] : headers) req.set(k, v);
     }));
