@@ -16,6 +16,7 @@
 #include "core/audio/watcher_replay.hpp"
 #include "core/config/config_loader.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
 
 namespace {
@@ -123,8 +124,7 @@ startle::cli::CommandRegistration registration{{"bench", "audio", "Onset-to-Loud
   app.add_option("--repeats", o->repeats, "repeats (CPU: median over them)")->capture_default_str();
   app.add_option("--block-ms", o->block_ms, "block size of the stream")->capture_default_str();
   app.add_option("--seed", o->seed, "random seed")->capture_default_str();
-  app.add_option("--config", o->config, "config file")->check(CLI::ExistingFile);
-  app.add_option("--set", o->overrides, "override a config value: KEY.PATH=VALUE (repeatable)");
+  startle::cli::add_config_options(app, o->config, o->overrides);
   startle::cli::add_json_flag(app, o->json);
   return [o] { return run(*o); };
 }}};

@@ -10,6 +10,7 @@
 #include "core/kinematics/kinematics_config.hpp"
 #include "core/kinematics/synthetic_motion.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
 
 namespace {
@@ -55,8 +56,7 @@ startle::cli::CommandRegistration registration{{"bench", "kinematics", "Benchmar
   auto o = std::make_shared<BenchOptions>();
   app.add_option("--repeats", o->repeats, "timed runs (default 50)");
   app.add_option("--seed", o->seed, "seed of the synthetic motions (default 1)");
-  app.add_option("--config", o->config, "config file (default: config/default.json)")->check(CLI::ExistingFile);
-  app.add_option("--set", o->overrides, "override a config value: KEY.PATH=VALUE (repeatable)");
+  startle::cli::add_config_options(app, o->config, o->overrides);
   startle::cli::add_json_flag(app, o->json);
   return [o] { return run(*o); };
 }}};

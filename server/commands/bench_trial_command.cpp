@@ -10,6 +10,7 @@
 #include "core/pipeline/product_pipeline.hpp"
 #include "core/util/logging.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
 
 namespace {
@@ -74,8 +75,7 @@ startle::cli::CommandRegistration registration{{"bench", "trial", "Latency of Si
   auto o = std::make_shared<Options>();
   app.add_option("--n", o->n, "number of trials (default 20)");
   app.add_option("--scenario", o->scenario, "only this scenario (default: cycle through all)");
-  app.add_option("--config", o->config, "config file")->check(CLI::ExistingFile);
-  app.add_option("--set", o->overrides, "override a config value: KEY.PATH=VALUE (repeatable)");
+  startle::cli::add_config_options(app, o->config, o->overrides);
   startle::cli::add_json_flag(app, o->json);
   return [o] { return run(*o); };
 }}};

@@ -15,6 +15,7 @@
 #include "core/audio/mic_array_simulator.hpp"
 #include "core/config/config_loader.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
 
 namespace {
@@ -119,8 +120,7 @@ startle::cli::CommandRegistration registration{{"eval", "doa", "DOA accuracy on 
   app.add_option("--window-ms", o->window_ms, "DOA analysis window after the onset (default: audio.doa.window_s)");
   app.add_option("--distance", o->distance, "source distance, m")->capture_default_str();
   app.add_option("--noise", o->noise, "background (the _background clips) or fan (generated)")->capture_default_str();
-  app.add_option("--config", o->config, "config file")->check(CLI::ExistingFile);
-  app.add_option("--set", o->overrides, "override a config value: KEY.PATH=VALUE (repeatable)");
+  startle::cli::add_config_options(app, o->config, o->overrides);
   startle::cli::add_json_flag(app, o->json);
   return [o] { return run(*o); };
 }}};

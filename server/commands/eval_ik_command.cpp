@@ -7,6 +7,7 @@
 #include "core/kinematics/ik_evaluation.hpp"
 #include "core/kinematics/kinematics_config.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
 
 namespace {
@@ -42,8 +43,7 @@ startle::cli::CommandRegistration registration{{"eval", "ik", "Evaluate NAO arm 
   auto o = std::make_shared<EvalIkOptions>();
   app.add_option("--n", o->n, "random configurations and human poses (default 10000)");
   app.add_option("--seed", o->seed, "random seed (default 1)");
-  app.add_option("--config", o->config, "config file (default: config/default.json)")->check(CLI::ExistingFile);
-  app.add_option("--set", o->overrides, "override a config value: KEY.PATH=VALUE (repeatable)");
+  startle::cli::add_config_options(app, o->config, o->overrides);
   startle::cli::add_json_flag(app, o->json);
   return [o] { return run(*o); };
 }}};

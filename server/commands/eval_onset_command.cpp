@@ -16,6 +16,7 @@
 #include "core/audio/onset_evaluation.hpp"
 #include "core/config/config_loader.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
 
 namespace {
@@ -115,8 +116,7 @@ startle::cli::CommandRegistration registration{{"eval", "onset", "Onset detectio
   app.add_option("--rt60", e.rt60_s, "room reverberation, s")->check(CLI::Range(0.0, 2.0));
   app.add_option("--fold", o->fold, "clips to use: all, even or odd (by sorted index; for tuning on one half)")->capture_default_str();
   app.add_option("--per-clip", o->per_clip, "write a CSV with one row per clip");
-  app.add_option("--config", o->config, "config file")->check(CLI::ExistingFile);
-  app.add_option("--set", o->overrides, "override a config value: KEY.PATH=VALUE (repeatable)");
+  startle::cli::add_config_options(app, o->config, o->overrides);
   startle::cli::add_json_flag(app, o->json);
   return [o] { return run(*o); };
 }}};

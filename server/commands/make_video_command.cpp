@@ -15,6 +15,7 @@
 #include "core/video/trial_video.hpp"
 #include "core/video/video_error.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
 #include "server/video/video_config.hpp"
 
@@ -119,8 +120,7 @@ startle::cli::CommandRegistration registration{{"", "make-video", "Make a trial 
   app.add_option("--data-dir", o->data_dir, "the store's data directory (default: server.data_dir)");
   app.add_option("--out", o->out, "output file (.webm or .mp4, as video.format)");
   app.add_flag("--store", o->store, "also store it as the trial's video media (--trial)");
-  app.add_option("--config", o->config, "config file (default: config/default.json)")->check(CLI::ExistingFile);
-  app.add_option("--set", o->overrides, "override a config value: KEY.PATH=VALUE (repeatable)");
+  startle::cli::add_config_options(app, o->config, o->overrides);
   startle::cli::add_json_flag(app, o->json);
   return [o] { return run(*o); };
 }}};

@@ -7,6 +7,7 @@
 #include "core/pipeline/product_pipeline.hpp"
 #include "core/util/logging.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
 
 namespace {
@@ -70,8 +71,7 @@ startle::cli::CommandRegistration registration{{"", "run-trial", "Run one headle
   auto o = std::make_shared<Options>();
   app.add_option("--scenario", o->scenario, "scenario name (config/scenarios) or file")->required();
   app.add_option("--seed", o->seed, "seed of the motion and the simulation");
-  app.add_option("--config", o->config, "config file (default: config/default.json)")->check(CLI::ExistingFile);
-  app.add_option("--set", o->overrides, "override a config value: KEY.PATH=VALUE (repeatable)");
+  startle::cli::add_config_options(app, o->config, o->overrides);
   startle::cli::add_json_flag(app, o->json);
   return [o] { return run(*o); };
 }}};
