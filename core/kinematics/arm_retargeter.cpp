@@ -128,13 +128,14 @@ TimedTrajectory ArmRetargeter::retarget(const std::vector<HumanArmFrame>& frames
   tr = resample(smooth(tr, params_.smoothing_window), control_period_s);
   report.collision_adjusted_frames += resolve_frames(model_, params_.collision, tr);
 
-  // Uniform time scaling keeps the motion's shape; resampling the slower motion can move a
-  // sample into a capsule again, and pushing it out can speed a step up, hence the rounds.
+  // Only the too-fast intervals are stretched, so the rest keeps the human's pace; resampling
+  // the stretched motion can move a sample into a capsule again, and pushing it out can speed a
+  // step up, hence the rounds.
   const std::vector<double> vmax = max_velocities(model_, tr.joint_names);
   for (int round = 0; round < kMaxRetimingRounds; ++round) {
     const double ratio = velocity_ratio(tr, vmax);
     if (ratio <= (round == 0 ? params_.velocity_fraction : 1.0)) break;
-    tr = resample(scale_time(tr, ratio / params_.velocity_fraction), control_period_s);
+    tr = resample(stretch_fast_intervals(tr, vmax, params_.velocity_fraction), control_period_s);
     report.collision_adjusted_frames += resolve_frames(model_, params_.collision, tr);
   }
   // Last resort (not seen in tests): stretch the grid itself rather than exceed a limit.

@@ -108,6 +108,24 @@ TimedTrajectory scale_time(const TimedTrajectory& in, double factor) {
   return out;
 }
 
+TimedTrajectory stretch_fast_intervals(const TimedTrajectory& in, const std::vector<double>& vmax, double fraction) {
+  require(vmax.size() == in.joint_names.size(), "velocity limits do not match the joints");
+  require(std::isfinite(fraction) && fraction > 0 && fraction <= 1, "velocity fraction must be in (0, 1]");
+  TimedTrajectory out = in;
+  if (in.times_s.size() < 2) return out;
+  double t = in.times_s.front();
+  for (std::size_t k = 1; k < in.times_s.size(); ++k) {
+    const double dt = in.times_s[k] - in.times_s[k - 1];
+    double needed = dt;  // the shortest interval that keeps every joint at or below fraction × limit
+    for (std::size_t j = 0; j < vmax.size(); ++j)
+      needed = std::max(needed, std::abs(in.angles[k][j] - in.angles[k - 1][j]) / (fraction * vmax[j]));
+    t += needed;
+    out.times_s[k] = t;
+  }
+  out.slowdown = in.slowdown * (out.duration_s() / in.duration_s());
+  return out;
+}
+
 double velocity_ratio(const TimedTrajectory& tr, const std::vector<double>& vmax) {
   require(vmax.size() == tr.joint_names.size(), "velocity limits do not match the joints");
   double worst = 0;

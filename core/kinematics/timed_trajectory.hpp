@@ -44,6 +44,13 @@ TimedTrajectory smooth(const TimedTrajectory& trajectory, int window);
 // Multiplies all times (relative to the first) by factor >= 1 and multiplies `slowdown` by it.
 TimedTrajectory scale_time(const TimedTrajectory& trajectory, double factor);
 
+// Stretches only the intervals where some joint would move faster than `fraction` of its limit,
+// each just enough (joint path unchanged, every other interval keeps its pace). One fast moment
+// (an ElbowYaw swing near a straight elbow) no longer slows the whole motion the way uniform
+// scaling does. `slowdown` is multiplied by the new duration over the old one.
+TimedTrajectory stretch_fast_intervals(const TimedTrajectory& trajectory, const std::vector<double>& max_velocity_rad_s,
+                                       double fraction);
+
 // max over frames and joints of |Δangle| / (Δt · limit); > 1 means a limit is exceeded.
 double velocity_ratio(const TimedTrajectory& trajectory, const std::vector<double>& max_velocity_rad_s);
 std::vector<double> max_velocities(const NaoModel& model, const std::vector<std::string>& joint_names);

@@ -82,3 +82,27 @@ TEST(TimedTrajectory, InvalidTrajectoriesAreRejected) {
   EXPECT_THROW(resample(ramp(5, 0.1, 1.0), 0.0), std::invalid_argument);
   EXPECT_THROW(resample(ramp(5, 1e6, 1.0), 1e-6), std::invalid_argument);  // absurd frame count
 }
+
+TEST(TimedTrajectory, OnlyTheTooFastIntervalIsStretched) {
+  // 2 s at 0.5 rad/s on joint A, except one 0.1 s interval where A jumps 1 rad (10 rad/s).
+  TimedTrajectory t = ramp(21, 0.1, 0.5);
+  for (std::size_t k = 11; k < t.frame_count(); ++k) t.angles[k][0] += 1.0;
+  const std::vector<double> vmax = {4.0, 100.0};
+  const TimedTrajectory s = stretch_fast_intervals(t, vmax, 0.5);
+  ASSERT_EQ(s.frame_count(), t.frame_count());
+  EXPECT_EQ(s.angles, t.angles);  // the path is untouched
+  // Expected by hand: interval 10→11 moves 1.05 rad at ≤ 0.5 × 4 rad/s → 0.525 s; the other
+  // 19 intervals (0.05 rad each, 0.5 rad/s ≤ 2 rad/s) keep 0.1 s.
+  EXPECT_NEAR(s.times_s[11] - s.times_s[10], 1.05 / 2.0, 1e-12);
+  for (std::size_t k = 1; k < s.frame_count(); ++k) {
+    if (k == 11) continue;
+    EXPECT_NEAR(s.times_s[k] - s.times_s[k - 1], 0.1, 1e-12) << k;
+  }
+  EXPECT_NEAR(s.duration_s(), 1.9 + 0.525, 1e-12);
+  EXPECT_NEAR(s.slowdown, (1.9 + 0.525) / 2.0, 1e-12);
+  EXPECT_NEAR(velocity_ratio(s, vmax), 0.5, 1e-12);
+  // Uniform scaling would have needed 10 / (0.5 × 4) = 5× the whole motion.
+  EXPECT_NEAR(velocity_ratio(t, vmax) / 0.5, 1.05 / 0.1 / 4.0 / 0.5, 1e-12);
+  EXPECT_THROW(stretch_fast_intervals(t, {1.0}, 0.5), std::invalid_argument);
+  EXPECT_THROW(stretch_fast_intervals(t, vmax, 0.0), std::invalid_argument);
+}

@@ -327,8 +327,7 @@ TEST(RealTrial, ScenarioStreamsEveryEventAndTheStoredTrialMatches) {
   EXPECT_EQ((*rec)["events"].back()["data"]["state"], "aborted");
 }
 
-// Disabled: the third trial is reported aborted before the kill under ASan load (see the session-2 note of issue #9).
-TEST(RealTrial, DISABLED_KillDashNineMidTrialKeepsEveryCompletedTrial) {
+TEST(RealTrial, KillDashNineMidTrialKeepsEveryCompletedTrial) {
   REQUIRE_FEAR_MODULE();
   const auto site = make_site("real-kill9");
   std::vector<std::string> done;
@@ -343,7 +342,8 @@ TEST(RealTrial, DISABLED_KillDashNineMidTrialKeepsEveryCompletedTrial) {
     for (int i = 0; i < 2; ++i) {
       const auto id = run_scenario(c, token, 10 + i);
       const auto s = collect(*ws, id);
-      ASSERT_EQ(s.end, "trial_done");
+      ASSERT_EQ(s.end, "trial_done") << "trial " << i << ": "
+                                     << (of_type(s, "trial_aborted").empty() ? std::string("no end") : of_type(s, "trial_aborted").at(0).dump());
       done.push_back(id);
       records[id] = c.get("/api/trials/" + id).json();
       view0[id] = c.get("/api/trials/" + id + "/media/view0.jpg").body;

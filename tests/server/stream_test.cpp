@@ -243,8 +243,7 @@ TEST(Stream, ClientRateCapAppliesToLiveFrames) {
 // with events stuck behind a write that makes no progress, it is disconnected with a reason.
 // A client reading alongside gets every event in order and its frames. Its small SO_RCVBUF keeps
 // the stalled client's TCP window tiny, so the server's writes to it block after a few MB.
-// Disabled: the stalled client is not yet seen to lose frames in CI (issue #9 note).
-TEST(Stream, DISABLED_AClientThatStopsReadingLosesFramesThenIsDisconnectedOthersKeepTheirRate) {
+TEST(Stream, AClientThatStopsReadingLosesFramesThenIsDisconnectedOthersKeepTheirRate) {
   ServerFixture f("stream-slow", {{"ws", {{"max_queued_frames", 32}, {"max_queued_events", 5000},
                                           {"max_queued_event_bytes", 64 << 20}, {"event_write_timeout_ms", 1000},
                                           {"ping_interval_ms", 100}}}});
@@ -278,18 +277,20 @@ TEST(Stream, DISABLED_AClientThatStopsReadingLosesFramesThenIsDisconnectedOthers
     }
   });
   // 200 rounds of a 50 KB frame and a 40 KB event (18 MB): far more than the stalled client's
-  // socket buffers take. Paced, so that a reading client is never more than a few frames behind.
+  // socket buffers take. Paced (about 6 MB/s) so that a reading client, even under ASan on a
+  // loaded CI machine, is never more than a few frames behind.
   auto frame = std::make_shared<const std::vector<std::uint8_t>>(50 * 1024, std::uint8_t{0x42});
   const std::string pad(40000, 'p');
   for (int k = 0; k < kRounds; ++k) {
     f.bus.publish(live_frame(frame));
     f.bus.publish(pipeline::make_event("state", "", 0, {{"k", k}, {"pad", pad}}));
-    std::this_thread::sleep_for(5ms);
+    std::this_thread::sleep_for(15ms);
   }
   f.bus.flush();
   json gone;
   for (int i = 0; i < 400 && gone.is_null(); ++i) {
-    for (const auto& d : f.app->hub().stats()["recent_disconnects"])
+    const json hub_stats = f.app->hub().stats();  // a named copy: the loop must not range over a temporary's member
+    for (const auto& d : hub_stats["recent_disconnects"])
       if (d["reason"].get<std::string>().find("too slow for events") != std::string::npos) gone = d;
     if (gone.is_null()) std::this_thread::sleep_for(50ms);
   }
@@ -301,7 +302,7 @@ TEST(Stream, DISABLED_AClientThatStopsReadingLosesFramesThenIsDisconnectedOthers
   EXPECT_LT(gone["sent_messages"].get<int>(), 2 * kRounds);
   EXPECT_EQ(events.load(), kRounds);
   EXPECT_TRUE(in_order);
-  EXPECT_GE(frames.load(), kRounds * 95 / 100);
+  EXPECT_GE(frames.load(), kRounds * 95 / 100) << f.app->hub().stats().dump();
   EXPECT_FALSE(good->closed());
   auto stats = f.http->get("/api/clients").json();
   ASSERT_EQ(stats["clients"].size(), 1u);  // only the reading client is left
