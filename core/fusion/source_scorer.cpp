@@ -12,6 +12,8 @@ SourceScorer::SourceScorer(RelationTable table, ScorerParams params) : table_(st
   if (!(params_.min_confidence >= 0 && params_.min_confidence <= 1)) throw FusionError("min_confidence must be in [0, 1]");
   if (!(params_.min_sound_probability >= 0 && params_.min_sound_probability <= 1))
     throw FusionError("min_sound_probability must be in [0, 1]");
+  if (!(params_.top_sound_min_probability >= 0 && params_.top_sound_min_probability <= 1))
+    throw FusionError("top_sound_min_probability must be in [0, 1]");
 }
 
 namespace {
@@ -24,6 +26,12 @@ ScoreResult SourceScorer::score(const std::vector<SoundHypothesis>& sounds,
   std::map<std::string, int> per_class, seen;
   for (const auto& o : observations)
     if (table_.knows_object(o.object) && o.confidence >= params_.min_confidence) ++per_class[o.object];
+
+  // The most likely sound class (the first of equals): it may win from a lower probability.
+  std::string top_sound;
+  double top_p = -1;
+  for (const auto& s : sounds)
+    if (clamp01(s.probability) > top_p) top_p = clamp01(s.probability), top_sound = s.sound;
 
   ScoreResult result;
   for (std::size_t i = 0; i < observations.size(); ++i) {
@@ -41,7 +49,8 @@ ScoreResult SourceScorer::score(const std::vector<SoundHypothesis>& sounds,
       p.confidence = clamp01(o.confidence);
       p.distance = std::isfinite(o.distance) ? std::clamp(o.distance, 0.0, 1.0) : 1.0;
       p.score = p.sound_probability * p.confidence * (1.0 - p.distance);
-      p.sound_sure = p.sound_probability >= params_.min_sound_probability;
+      p.sound_sure = p.sound_probability >= params_.min_sound_probability ||
+                     (p.sound == top_sound && p.sound_probability >= params_.top_sound_min_probability);
       p.observation = static_cast<int>(i);
       result.pairs.push_back(std::move(p));
     }
@@ -57,7 +66,10 @@ ScoreResult SourceScorer::score(const std::vector<SoundHypothesis>& sounds,
   if (result.pairs.empty()) {
     v.reason = "nothing valid in view";
   } else if (best == result.pairs.end()) {
-    v.reason = "sound unsure";
+    // No sure pair. If the most likely sound itself is sure, its source is simply not in view
+    // (an out-of-view bark while a person is visible); only otherwise is the sound unsure.
+    const bool top_sure = top_p >= params_.min_sound_probability || top_p >= params_.top_sound_min_probability;
+    v.reason = top_sure ? "nothing valid in view" : "sound unsure";
   } else if (best->score < params_.min_score || best->score <= 0) {
     v.reason = "best score below threshold";
     v.score = best->score;

@@ -1,6 +1,7 @@
 // Eq. 2 of the paper: score = p(sound) x detector confidence x (1 - normalised distance) for
 // every (sound class, detected object) pair that Table 1 allows, and the verdict: the best
-// pair whose sound the classifier is sure of (p >= the "unsure" threshold), or "not in view" when
+// pair whose sound the classifier is sure of (p >= the "unsure" threshold, or the most likely class
+// when that is clearly above chance), or "not in view" when
 // no such pair scores at least `min_score`.
 #pragma once
 #include <limits>
@@ -37,7 +38,8 @@ struct PairScore {
   double score = 0;
   double share = 0;       // score / sum of all pair scores (0 when the sum is 0)
   int observation = -1;   // index into the observations passed to score()
-  bool sound_sure = true; // p(sound) >= min_sound_probability: only such pairs can be the verdict
+  bool sound_sure = true; // p(sound) >= min_sound_probability, or the top class with p >= top_sound_min_probability:
+                          // only such pairs can be the verdict
 };
 
 struct Verdict {
@@ -46,8 +48,9 @@ struct Verdict {
   std::string instance;
   std::string sound;      // the winning pair's sound class; empty when not in view
   double score = 0;
-  // Why "not in view": "nothing valid in view", "sound unsure" (every valid pair's sound is below
-  // the classifier's unsure threshold) or "best score below threshold".
+  // Why "not in view": "nothing valid in view" (no pair, or no sure pair while the most likely
+  // sound is sure: its source is not in view), "sound unsure" (no pair is sure and neither is the
+  // most likely sound) or "best score below threshold".
   std::string reason;
   // The string reported as the trial's verdict: the object name or "not in view".
   std::string label() const { return in_view ? object : std::string(kNotInView); }
@@ -65,6 +68,11 @@ struct ScorerParams {
   // model's MODEL.md): a pair whose p(sound) is below it is scored and shown but never the verdict,
   // so a low-probability class cannot name an object that happens to be in view.
   double min_sound_probability = 0.0;
+  // The classifier's most likely class is its answer, so it may name the source from this lower
+  // probability (config sound.top_class_min_probability): the gate above exists to stop a *side*
+  // class blaming a visible object, and applied to the top class it would discard a third of the
+  // correct answers (models/sound/default/MODEL.md). 1 disables the exception.
+  double top_sound_min_probability = 1.0;
 };
 
 class SourceScorer {

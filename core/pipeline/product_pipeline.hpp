@@ -309,7 +309,8 @@ inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg
   c.turn_planner = std::make_shared<product::HeadTurn>(model);
   c.scorer = std::make_shared<fusion::SourceScorer>(
       fusion::RelationTable::load(fc["relations"].get<std::string>()),
-      fusion::ScorerParams{fc["min_score"].get<double>(), fc["min_confidence"].get<double>(), cfg.at("sound.unsure_threshold").get<double>()});
+      fusion::ScorerParams{fc["min_score"].get<double>(), fc["min_confidence"].get<double>(), cfg.at("sound.unsure_threshold").get<double>(),
+                           cfg.at("sound.top_class_min_probability").get<double>()});
 
   FearModuleParams fp;
   const auto& fcl = pc["fear_class"];

@@ -119,8 +119,13 @@ TEST(SourceScorer, UnsureSoundsCannotWin) {
   EXPECT_NEAR(r.pairs[0].score, 0.1539, 1e-12);
   EXPECT_FALSE(r.pairs[0].sound_sure);
   EXPECT_EQ(r.verdict.label(), "not in view");
-  EXPECT_EQ(r.verdict.reason, "sound unsure");
-  EXPECT_EQ(verdict_sentence(r.verdict), "I'm not sure what that sound was, and I can't see what made it.");
+  // The bark itself is sure (0.7 >= 0.5): the dog is just not in view.
+  EXPECT_EQ(r.verdict.reason, "nothing valid in view");
+  EXPECT_EQ(verdict_sentence(r.verdict), "I can't see what made that sound.");
+  // Every class below the threshold: the sound itself is unsure.
+  const auto vague = unsure(0.5).score({{"dog_bark", 0.35}, {"sneezing", 0.3}}, o);
+  EXPECT_EQ(vague.verdict.reason, "sound unsure");
+  EXPECT_EQ(verdict_sentence(vague.verdict), "I'm not sure what that sound was, and I can't see what made it.");
   // A sure pair below an unsure one in score still wins: dog/bark 0.6*0.5*0.5 = 0.15 beats nothing,
   // while human/glass 0.4*0.9*1 = 0.36 is unsure at 0.5.
   const auto mixed = unsure(0.5).score({{"dog_bark", 0.6}, {"glass_breaking", 0.4}}, {{"human", 0.9, 0.0}, {"dog", 0.5, 0.5}});
@@ -130,6 +135,34 @@ TEST(SourceScorer, UnsureSoundsCannotWin) {
   EXPECT_EQ(mixed.verdict.sound, "dog_bark");
   EXPECT_NEAR(mixed.verdict.score, 0.15, 1e-12);
   EXPECT_THROW(unsure(1.5), FusionError);
+}
+
+// The most likely class may win from below the unsure threshold (down to the top-class floor);
+// a side class with the same probability may not.
+TEST(SourceScorer, TheTopClassIsSureAboveItsOwnFloor) {
+  const auto table = RelationTable::load(startle::test::source_dir() / "config" / "relations.json");
+  const auto gate = [&](double top_min) { return SourceScorer(table, ScorerParams{0.05, 0.0, 0.4, top_min}); };
+  // A rendered male scream: male_scream 0.31 (top), crying_baby 0.19, dog_bark 0.17; a person in
+  // view near the sound (distance 0.1, confidence 0.8) and no dog. human/male_scream =
+  // 0.31 * 0.8 * 0.9 = 0.2232.
+  const std::vector<SoundHypothesis> s{{"crying_baby", 0.19}, {"male_scream", 0.31}, {"dog_bark", 0.17}};
+  const std::vector<ObjectObservation> o{{"human", 0.8, 0.1}};
+  const auto r = gate(0.2).score(s, o);
+  ASSERT_FALSE(r.pairs.empty());
+  EXPECT_EQ(r.pairs[0].sound, "male_scream");
+  EXPECT_TRUE(r.pairs[0].sound_sure);
+  EXPECT_EQ(r.verdict.label(), "human");
+  EXPECT_NEAR(r.verdict.score, 0.2232, 1e-12);
+  // With the exception off (floor 1) or a floor above it, the absolute gate applies to it too.
+  EXPECT_EQ(gate(1.0).score(s, o).verdict.reason, "sound unsure");
+  EXPECT_EQ(gate(0.35).score(s, o).verdict.reason, "sound unsure");
+  // A side class at 0.31 beside a top class at 0.5 is still unsure: glass (0.31) cannot blame the
+  // person while the top class, dog_bark 0.5, has no dog in view.
+  const auto side = gate(0.2).score({{"dog_bark", 0.5}, {"glass_breaking", 0.31}}, o);
+  ASSERT_EQ(side.pairs.size(), 1u);
+  EXPECT_FALSE(side.pairs[0].sound_sure);
+  EXPECT_EQ(side.verdict.reason, "nothing valid in view");
+  EXPECT_THROW(gate(1.5), FusionError);
 }
 
 TEST(SourceScorer, MinConfidenceDropsWeakDetections) {

@@ -81,11 +81,7 @@ TEST(Scenarios, BadFilesGiveClearErrors) {
 
 // End to end: every default scenario through `startle run-trial` with the real models, real
 // images and SimRobot gives its expected verdict.
-// DISABLED (known failure, issue #8): with the shipped sound model, the SimRobot-rendered
-// scenario sounds are misclassified (the male_scream scenario comes out as dog_bark, and the
-// out-of-view bark gets 0.19 sneezing, which pairs with the visible person and beats the
-// "not in view" threshold). Re-enable once the classifier meets issue #4's accuracy.
-TEST(ScenariosEndToEnd, DISABLED_EveryScenarioGivesItsExpectedVerdict) {
+TEST(ScenariosEndToEnd, EveryScenarioGivesItsExpectedVerdict) {
   const auto cfg = config::load_config(config::default_config_path());
   STARTLE_REQUIRE_PATH(cfg.at("pipeline.sound_model").get<std::string>());
   STARTLE_REQUIRE_PATH(cfg.at("pipeline.motion_models").get<std::string>());
