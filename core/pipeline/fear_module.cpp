@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
 
+#include "core/audio/audio_io.hpp"
 #include "core/fusion/sentence.hpp"
 
 namespace startle::pipeline {
@@ -35,6 +36,20 @@ json class_list(const std::vector<std::string>& names, const std::vector<float>&
   json out = json::array();
   for (const auto& [n, q] : v) out.push_back({{"name", n}, {"p", q}});
   return out;
+}
+
+// The clip as <dir>/<trial>-clip.wav (float, as captured); "" when it cannot be written: a full
+// disk loses the stored clip, never the trial.
+std::string write_clip_wav(const std::filesystem::path& dir, const std::string& trial_id, const audio::AudioClip& clip) {
+  try {
+    std::filesystem::create_directories(dir);
+    const auto path = dir / (trial_id + "-clip.wav");
+    audio::write_wav(path, clip, audio::SampleFormat::float32);
+    return path.string();
+  } catch (const std::exception& e) {
+    spdlog::warn("trial {}: the captured clip was not written to {}: {}", trial_id, dir.string(), e.what());
+    return "";
+  }
 }
 }  // namespace
 
@@ -452,6 +467,7 @@ void FearModule::run_trial(Trial& t) {
   std::thread motion_thread, class_thread, joints_thread;
   std::exception_ptr motion_error, class_error;
   std::vector<std::future<std::vector<DetectedObject>>> detections;
+  std::shared_future<void> previous_detection;  // the last view's detection job (they run in turn)
   std::vector<double> detect_ms(3, -1);
   std::atomic<double> class_ms{-1};
   std::promise<std::string> sound_class_promise;  // for per-sound fear classes
@@ -561,6 +577,8 @@ void FearModule::run_trial(Trial& t) {
         rec.clip_start_s = ce->clip_start_s;
         json d = {{"classes", class_list(rec.class_names, probs)}, {"clip_start_s", ce->clip_start_s},
                   {"clip_duration_s", ce->clip.duration_s()}, {"classification_ms", class_ms.load()}};
+        if (!params_.clip_dir.empty())
+          if (auto path = write_clip_wav(params_.clip_dir, rec.id, ce->clip); !path.empty()) d["clip_path"] = path;
         rec.clip = std::move(ce->clip);
         publish(event::kSoundClasses, rec.id, rel(), std::move(d));
         const auto ranked = rec.ranked_classes();
@@ -602,12 +620,26 @@ void FearModule::run_trial(Trial& t) {
                {"width", view.width}, {"height", view.height}, {"t_s", img.t_s}},
               view.jpeg);
       rec.views.push_back(std::move(view));
+      // The detector runs one image at a time (one net), so each view's job first waits for the
+      // previous view's: its detection_ms is then the compute alone, not time queued behind it
+      // (which only exists because the simulated captures are quicker than detection).
       auto det = c_.detector;
-      detections.push_back(std::async(std::launch::async, [det, bgr = img.bgr, &detect_ms, v] {
+      std::shared_future<void> previous = previous_detection;
+      std::promise<void> this_done;
+      previous_detection = this_done.get_future().share();
+      detections.push_back(std::async(std::launch::async, [det, bgr = img.bgr, &detect_ms, v, previous,
+                                                          done = std::move(this_done)]() mutable {
+        if (previous.valid()) previous.wait();
         const auto w2 = Clock::now();
-        auto out = det->detect(bgr);
-        detect_ms[static_cast<std::size_t>(v)] = ms_since(w2);
-        return out;
+        try {
+          auto out = det->detect(bgr);
+          detect_ms[static_cast<std::size_t>(v)] = ms_since(w2);
+          done.set_value();
+          return out;
+        } catch (...) {
+          done.set_value();
+          throw;
+        }
       }));
     }
 

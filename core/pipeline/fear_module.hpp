@@ -5,6 +5,7 @@
 // clip and detects objects (while the robot still moves), scores Eq. 2 and says the verdict.
 // Every stage publishes a TrialEvent (payloads: core/pipeline/EVENTS.md).
 #pragma once
+#include <filesystem>
 #include <atomic>
 #include <condition_variable>
 #include <deque>
@@ -42,6 +43,9 @@ struct FearModuleParams {
   // "queue" (one waiting onset starts a trial when the current one ends).
   std::string sound_during_trial = "log";
   double trial_timeout_s = 40;
+  // The captured clip is written here as <trial>-clip.wav and named in sound_classes.clip_path,
+  // so the store keeps it as the trial's "clip" media; empty: not written.
+  std::filesystem::path clip_dir;
   double turn_timeout_s = 5;
   double arms_timeout_s = 20;  // allowance after the planned arm motion should have ended
   double clip_timeout_s = 8;

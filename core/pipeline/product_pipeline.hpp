@@ -320,6 +320,7 @@ inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg
   fp.fear_class.fallback = fcl["fallback"].get<std::string>();
   fp.sound_during_trial = pc["sound_during_trial"].get<std::string>();
   fp.trial_timeout_s = pc["trial_timeout_s"].get<double>();
+  fp.clip_dir = pc["clip_dir"].get<std::string>();
   fp.turn_timeout_s = pc["turn_timeout_s"].get<double>();
   fp.arms_timeout_s = pc["arms_timeout_s"].get<double>();
   fp.clip_timeout_s = pc["clip_timeout_s"].get<double>();

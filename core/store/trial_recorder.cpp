@@ -80,7 +80,7 @@ void TrialRecorder::copy_referenced_files(const pipeline::TrialEvent& e) {
     std::string kind = "other", base = e.type;
     if (e.type == ev::kSpeech) kind = base = "speech";
     else if (mime.rfind("video/", 0) == 0) kind = base = "video";
-    else if (mime.rfind("audio/", 0) == 0) kind = base = "clip";
+    else if (key == "clip_path" || mime.rfind("audio/", 0) == 0) kind = base = "clip";
     else if (mime.rfind("image/", 0) == 0) kind = "image";
     store_.add_media_file(e.trial_id, base + ext, kind, mime, src);
   }

@@ -51,7 +51,8 @@ Site make_site(const std::string& name) {
 
 std::vector<std::string> serve_args(const Site& s) {
   return {"--set", "server.data_dir=" + s.data.string(), "--set", "server.web_root=" + (s.dir / "web").string(),
-          "--set", "sim.speech_dir=" + (s.dir / "speech").string(), "--set", "log.level=warn"};
+          "--set", "sim.speech_dir=" + (s.dir / "speech").string(), "--set", "pipeline.clip_dir=" + (s.dir / "clips").string(),
+          "--set", "log.level=warn"};
 }
 
 std::string read_token(const Site& s) {
@@ -300,6 +301,11 @@ TEST(RealTrial, ScenarioStreamsEveryEventAndTheStoredTrialMatches) {
   EXPECT_NE(triggered, trial);
   const auto t = collect(*ws, triggered);
   expect_complete_stream(t, triggered);
+  // The captured clip is stored with the trial: the uploaded bark as the robot heard it.
+  auto clip = c.get("/api/trials/" + triggered + "/media/clip.wav");
+  ASSERT_EQ(clip.status, 200);
+  const auto heard = audio::decode_audio(clip.body);
+  EXPECT_NEAR(heard.duration_s(), of_type(t, "sound_classes").at(0)["clip_duration_s"].get<double>(), 0.01);
   EXPECT_EQ(of_type(t, "trial_started").at(0)["source"], "trigger");
   EXPECT_NEAR(of_type(t, "loud_sound").at(0)["true_azimuth_deg"].get<double>(), -40.0, 1e-9);
   EXPECT_NEAR(of_type(t, "loud_sound").at(0)["azimuth_deg"].get<double>(), -40.0, 20.0);  // localised
