@@ -127,16 +127,19 @@ std::vector<MotionClip> read_motion_dir(const fs::path& dir) {
 }
 
 MotionClip import_mediapipe_pose(const fs::path& file, const MediaPipeImportOptions& options) {
-  const std::string origin = file.string();
-  const json j = parse(read_text(file), origin);
+  MotionClip clip = import_mediapipe_pose_json(parse(read_text(file), file.string()), file.string(), options);
+  clip.source = "mediapipe:" + file.filename().string();
+  clip.id = file.stem().string();
+  return clip;
+}
+
+MotionClip import_mediapipe_pose_json(const json& j, const std::string& origin, const MediaPipeImportOptions& options) {
   if (!j.is_object() || !j.contains("frames") || !j["frames"].is_array())
     throw MotionDataError(origin, "expected {\"fps\": …, \"frames\": [...]}");
   MotionClip clip;
   clip.fps = read_fps(j, origin);
   clip.fear_class = options.fear_class;
   clip.subject = options.subject;
-  clip.source = "mediapipe:" + file.filename().string();
-  clip.id = file.stem().string();
   const auto& frames = j["frames"];
   if (frames.empty() || frames.size() > kMaxFrames) throw MotionDataError(origin, "frame count out of range");
   const std::size_t n = frames.size();

@@ -3,6 +3,7 @@
 // also imports raw MediaPipe Pose output so real recordings drop in.
 #pragma once
 #include <filesystem>
+#include <nlohmann/json_fwd.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -46,6 +47,10 @@ struct MediaPipeImportOptions {
   double min_visibility = 0.5;
 };
 MotionClip import_mediapipe_pose(const std::filesystem::path& file, const MediaPipeImportOptions& options);
+// The same import from an already parsed document (e.g. an upload); `origin` names it in errors,
+// and the clip's id and source are left for the caller.
+MotionClip import_mediapipe_pose_json(const nlohmann::json& doc, const std::string& origin,
+                                      const MediaPipeImportOptions& options);
 
 // Linear resampling in time to another frame rate (same start, duration floored to the grid).
 MotionClip resample_clip(const MotionClip& clip, double fps);

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "server/http/static_files.hpp"
+#include "server/motion/motion_routes.hpp"
 #include "server/study/study_routes.hpp"
 #include "server/video/video_routes.hpp"
 
@@ -60,6 +61,7 @@ ServerApp::ServerApp(const config::Config& cfg, pipeline::EventBus& bus, TrialCo
 
   add_api_routes(router_, *ctx_);
   add_video_routes(router_, *ctx_, bus_, cfg);
+  add_motion_routes(router_, *ctx_, cfg);
   study::add_study_routes(router_, study::study_routes_options(cfg),
                           [this](const Request& req) { return auth_->request_ok(req); });
   auto static_files = std::make_shared<StaticFiles>(s.at("web_root").get<std::string>());
