@@ -15,6 +15,9 @@ const vendor = [
   ['chart.js/dist/chart.js', 'chart.js/chart.js'],
   ['chart.js/dist/chunks', 'chart.js/chunks'],
   ['@kurkle/color/dist/color.esm.js', '@kurkle/color/color.esm.js'],
+  // MediaPipe Pose (legacy solution) for the Record page: pose.js is a classic script, and it
+  // fetches its wasm, graph and models (lite/full/heavy) from this folder via locateFile.
+  ['@mediapipe/pose', '@mediapipe/pose'],
 ];
 
 rmSync(dist, { recursive: true, force: true });

@@ -13,7 +13,7 @@ namespace startle::server {
 struct UploadLimits {
   double min_fps = 2, max_fps = 120;
   std::size_t max_frames = 7200;
-  double min_duration_s = 1.0, max_duration_s = 60;
+  double min_duration_s = 1.5, max_duration_s = 60;
   double max_coordinate_m = 2.5;
   double min_visibility = 0.5;
   std::vector<std::string> fear_classes;  // motion.classes

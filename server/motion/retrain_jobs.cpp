@@ -141,13 +141,6 @@ void RetrainJobs::run(const std::string& id, RetrainParams p) {
   const auto t0 = std::chrono::steady_clock::now();
   try {
     update(id, {{"status", "training"}, {"started", utc_iso()}});
-    std::vector<motion::MotionClip> clips = synthetic_clips(p.fear_class, p.synthetic_demos);
-    const auto recorded = demos_.of_class(p.fear_class);
-    clips.insert(clips.end(), recorded.begin(), recorded.end());
-    json recorded_ids = json::array();
-    for (const auto& c : recorded) recorded_ids.push_back(c.id);
-    spdlog::info("retrain {}: '{}' on {} demonstrations ({} recorded)", id, p.fear_class, clips.size(), recorded.size());
-
     motion::TrainOptions to;
     to.seed = p.seed;
     to.max_epochs = p.epochs;
@@ -155,6 +148,24 @@ void RetrainJobs::run(const std::string& id, RetrainParams p) {
     to.max_seconds = p.max_seconds;
     to.shape.hidden = p.hidden;
     to.shape.mixtures = p.mixtures;
+    std::vector<motion::MotionClip> clips = synthetic_clips(p.fear_class, p.synthetic_demos);
+    // The trainer needs a window + 1 frames at its rate; shorter recordings (possible when
+    // recorder.min_duration_s is lowered) are left out and listed instead of failing the job.
+    std::vector<motion::MotionClip> recorded;
+    json recorded_ids = json::array(), skipped = json::array();
+    for (auto& c : demos_.of_class(p.fear_class)) {
+      if (static_cast<int>(motion::resample_clip(c, to.fps).frames.size()) < to.shape.window + 1) {
+        skipped.push_back(c.id);
+        continue;
+      }
+      recorded_ids.push_back(c.id);
+      recorded.push_back(std::move(c));
+    }
+    clips.insert(clips.end(), recorded.begin(), recorded.end());
+    update(id, {{"data", {{"recorded", recorded.size()}, {"skipped_short", skipped}}}});
+    if (clips.size() < 3) throw std::runtime_error("fewer than 3 demonstrations are long enough to train on");
+    spdlog::info("retrain {}: '{}' on {} demonstrations ({} recorded)", id, p.fear_class, clips.size(), recorded.size());
+
     motion::TrainReport report;
     motion::MotionNetwork net =
         motion::train_motion_network(clips, p.fear_class, to, &report, [&](const motion::EpochReport& e) {

@@ -46,7 +46,8 @@ struct RetrainServer {
     fs::copy_file(source_dir() / "models" / "motion" / (std::string(kClass) + ".motion"), live());
     const json doc = {{"server", {{"port", 0}, {"data_dir", (dir / "data").string()}, {"web_root", (dir / "web").string()},
                                   {"threads", 2}}},
-                      {"motion", {{"models_dir", (dir / "models").string()}}}};
+                      {"motion", {{"models_dir", (dir / "models").string()}}},
+                      {"recorder", {{"min_duration_s", 0.5}}}};
     app = std::make_unique<server::ServerApp>(config::validate_config(doc, "test", dir), bus, nullptr,
                                               server::ServerAppOptions{});
     app->start();
@@ -86,13 +87,19 @@ TEST(MotionRetrain, SyntheticSetPlusOneRecordedClipGivesANetworkThatPassesEvalMo
   auto up = s.http->post_json("/api/motion/demonstrations", upload_of(recorded), token);
   ASSERT_EQ(up.status, 201) << up.body;
   const std::string demo_id = up.json()["id"];
+  // Too short for the network's 20-frame window at 15 fps: stored (min_duration_s is lowered
+  // here) but left out of training and listed.
+  auto short_clip = recorded;
+  short_clip.frames.resize(25);
+  auto up_short = s.http->post_json("/api/motion/demonstrations", upload_of(short_clip), token);
+  ASSERT_EQ(up_short.status, 201) << up_short.body;
 
   const json request = {{"fear_class", kClass}, {"synthetic_demos", 16}, {"epochs", 30}, {"patience", 30},
                         {"hidden", 24}, {"mixtures", 8}, {"eval_samples", 10}, {"seed", 1}};
   auto started = s.http->post_json("/api/motion/retrain", request, token);
   ASSERT_EQ(started.status, 202) << started.body;
   const std::string id = started.json()["id"];
-  EXPECT_EQ(started.json()["data"]["recorded"], 1);
+  EXPECT_EQ(started.json()["data"]["recorded"], 2);
   EXPECT_EQ(started.json()["data"]["synthetic"], 16);
   // One job at a time.
   auto second = s.http->post_json("/api/motion/retrain", request, token);
@@ -108,6 +115,8 @@ TEST(MotionRetrain, SyntheticSetPlusOneRecordedClipGivesANetworkThatPassesEvalMo
   }
   ASSERT_EQ(job["status"], "swapped") << job.dump(1);
   EXPECT_TRUE(job["passed"].get<bool>());
+  EXPECT_EQ(job["data"]["recorded"], 1);
+  EXPECT_EQ(job["data"]["skipped_short"], json::array({up_short.json()["id"]}));
   EXPECT_EQ(job["progress"], 1.0);
   EXPECT_GE(job["epochs"].size(), 1u);
   EXPECT_TRUE(std::is_sorted(progress.begin(), progress.end()));
