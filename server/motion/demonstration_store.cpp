@@ -8,6 +8,7 @@
 #include <random>
 
 #include "core/store/store.hpp"
+#include "core/util/utc_time.hpp"
 
 namespace startle::server {
 namespace fs = std::filesystem;
@@ -15,14 +16,7 @@ using nlohmann::json;
 
 namespace {
 
-std::string utc_stamp() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
-  return buf;
-}
+std::string utc_stamp() { return utc_now(kUtcCompact); }
 
 std::string random_hex(int digits) {
   static thread_local std::mt19937_64 rng{std::random_device{}()};

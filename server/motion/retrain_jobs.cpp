@@ -7,6 +7,7 @@
 #include <cmath>
 #include <ctime>
 
+#include "core/util/utc_time.hpp"
 #include "models/motion/demo_synthesiser.hpp"
 #include "models/motion/motion_eval.hpp"
 #include "models/motion/motion_generator.hpp"
@@ -19,23 +20,11 @@ using nlohmann::json;
 
 namespace {
 
-std::string utc_iso() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
+std::string utc_iso() { return utc_now(kUtcIso); }
 
 std::string job_id() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
   static std::atomic<int> counter{0};
-  return std::string("retrain-") + buf + "-" + std::to_string(++counter);
+  return std::string("retrain-") + utc_now(kUtcCompact) + "-" + std::to_string(++counter);
 }
 
 struct Cancelled : std::runtime_error {
