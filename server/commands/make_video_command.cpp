@@ -6,7 +6,6 @@
 #include <memory>
 #include <sstream>
 
-#include "core/audio/audio_io.hpp"
 #include "core/config/config_loader.hpp"
 #include "core/pipeline/product_pipeline.hpp"
 #include "core/store/store.hpp"
@@ -17,6 +16,7 @@
 #include "server/cli/command_registry.hpp"
 #include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
+#include "server/cli/scenario_trial.hpp"
 #include "server/video/video_config.hpp"
 
 namespace {
@@ -47,19 +47,9 @@ std::string run_and_store(const startle::config::Config& cfg, startle::store::St
   pipeline::EventBus bus;
   store::TrialRecorder recorder(store, [] { return std::string(); });
   auto sub = bus.subscribe([&](const pipeline::TrialEvent& e) { recorder.record(e); }, 1 << 20);
-  auto product = pipeline::build_fear_module(cfg, bus);
-  const auto scenario = pipeline::find_scenario(product->scenario_dir(), o.scenario);
-  const auto id = product->start_scenario(scenario, o.seed);
-  const double timeout = cfg.at("pipeline.trial_timeout_s").get<double>() + cfg.at("pipeline.scenario_onset_timeout_s").get<double>() + 10;
-  const auto rec = product->fear().wait_for(id, timeout);
-  product->fear().shutdown();
-  bus.flush();
+  const auto rec = cli::run_scenario_trial(cfg, bus, o.scenario, o.seed);  // the recorder stores its clip.wav too
   bus.unsubscribe(sub);
-  if (!rec) throw std::runtime_error("trial " + id + " did not finish within " + std::to_string(timeout) + " s");
-  if (rec->state != "done") throw std::runtime_error("trial aborted in " + rec->abort_stage + ": " + rec->abort_reason);
-  if (rec->clip && rec->clip->frames() > 0)
-    store.add_media(id, "clip.wav", "clip", "audio/wav", audio::encode_wav(*rec->clip));
-  return id;
+  return rec.id;
 }
 
 int run(const Options& o) {

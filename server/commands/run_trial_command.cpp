@@ -1,5 +1,6 @@
 // `startle run-trial --scenario NAME [--seed N]`: one headless trial on SimRobot with the real
 // models; prints the verdict, the Eq. 2 pair scores and the stage timing table.
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -9,6 +10,7 @@
 #include "server/cli/command_registry.hpp"
 #include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
+#include "server/cli/scenario_trial.hpp"
 
 namespace {
 
@@ -38,28 +40,20 @@ int run(const Options& o) {
   setup_logging(o.json ? "warn" : cfg.at("log.level").get<std::string>(), cfg.at("log.file").get<std::string>());
   if (cfg.at("robot.kind").get<std::string>() != "sim") throw cli::UsageError("run-trial needs robot.kind = sim");
   pipeline::EventBus bus;
-  auto product = pipeline::build_fear_module(cfg, bus);
-  const auto scenario = pipeline::find_scenario(product->scenario_dir(), o.scenario);
-  const auto id = product->start_scenario(scenario, o.seed);
-  const double timeout = cfg.at("pipeline.trial_timeout_s").get<double>() + cfg.at("pipeline.scenario_onset_timeout_s").get<double>() + 10;
-  const auto rec = product->fear().wait_for(id, timeout);
-  product->fear().shutdown();
-  bus.flush();
-  if (!rec) throw std::runtime_error("trial " + id + " did not finish within " + std::to_string(timeout) + " s");
-  if (rec->state != "done") throw std::runtime_error("trial aborted in " + rec->abort_stage + ": " + rec->abort_reason);
-  const auto result = result_json(*rec);
+  const auto rec = cli::run_scenario_trial(cfg, bus, o.scenario, o.seed);
+  const auto result = result_json(rec);
   if (!o.json) {
-    std::cout << "scenario " << scenario.name << " (expected: " << scenario.expected_verdict << ")\n"
-              << "verdict: " << result["verdict"].get<std::string>() << "  \"" << rec->sentence << "\"\n"
-              << "sound: azimuth " << rec->world_azimuth_deg << " deg (true " << scenario.azimuth_deg << ")";
-    if (!rec->ranked_classes().empty())
-      std::cout << ", " << rec->ranked_classes().front().first << " p=" << rec->ranked_classes().front().second;
+    std::cout << "scenario " << rec.scenario << " (expected: " << rec.expected_verdict << ")\n"
+              << "verdict: " << result["verdict"].get<std::string>() << "  \"" << rec.sentence << "\"\n"
+              << "sound: azimuth " << rec.world_azimuth_deg << " deg (true " << rec.true_azimuth_deg.value_or(std::nan("")) << ")";
+    if (!rec.ranked_classes().empty())
+      std::cout << ", " << rec.ranked_classes().front().first << " p=" << rec.ranked_classes().front().second;
     std::cout << "\npairs (Eq. 2):\n";
-    for (const auto& p : rec->pairs)
+    for (const auto& p : rec.pairs)
       std::cout << "  " << p.instance << " / " << p.sound << ": " << p.sound_probability << " x " << p.confidence << " x (1 - "
                 << p.distance << ") = " << p.score << "\n";
     std::cout << "timings (ms):\n";
-    const auto timings = rec->timings.to_json();
+    const auto timings = rec.timings.to_json();
     for (const auto& [k, v] : timings.items()) std::cout << "  " << k << ": " << v.dump() << "\n";
   }
   startle::cli::print_result(result, o.json);

@@ -1,0 +1,19 @@
+// One scenario trial on the SimRobot from start to end, for the commands that run one headless
+// (`run-trial`, `make-video --scenario`): build the fear module, run, wait, shut down.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "core/config/config_loader.hpp"
+#include "core/pipeline/event_bus.hpp"
+#include "core/pipeline/trial_record.hpp"
+
+namespace startle::cli {
+
+// Events go to `bus` (flushed before returning). Throws std::runtime_error when the trial does
+// not finish in time or is aborted.
+pipeline::TrialRecord run_scenario_trial(const config::Config& cfg, pipeline::EventBus& bus, const std::string& scenario,
+                                         std::uint64_t seed);
+
+}  // namespace startle::cli
