@@ -70,8 +70,9 @@ struct ScorerParams {
   double min_sound_probability = 0.0;
   // The classifier's most likely class is its answer, so it may name the source from this lower
   // probability (config sound.top_class_min_probability): the gate above exists to stop a *side*
-  // class blaming a visible object, and applied to the top class it would discard a third of the
-  // correct answers (models/sound/default/MODEL.md). 1 disables the exception.
+  // class blaming a visible object, and applied to the top class it would discard correct answers
+  // (7 % of them at 0.5 in the shipped model's cross-validation, models/sound/default/MODEL.md).
+  // 1 disables the exception.
   double top_sound_min_probability = 1.0;
 };
 

@@ -1,7 +1,10 @@
 #include "models/sound/builtin_sound_classifier.hpp"
 
+#include <algorithm>
 #include <set>
 #include <stdexcept>
+
+#include "models/sound/onnx/onnx_export.hpp"
 
 namespace startle::sound {
 
@@ -13,9 +16,48 @@ BuiltinSoundClassifier::BuiltinSoundClassifier(nn::CnnWeights weights, FrontendC
                                 " differs from the front end's window");
   if (static_cast<std::size_t>(a.n_classes) != class_names().size())
     throw std::invalid_argument("sound model: " + std::to_string(a.n_classes) + " outputs but " + std::to_string(class_names().size()) + " class names");
+  const std::string bytes = onnx::onnx_model_bytes(model_.weights());
+  try {
+    net_ = cv::dnn::readNetFromONNX(bytes.data(), bytes.size());
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(std::string("sound model: OpenCV DNN cannot build the network: ") + e.what());
+  }
+  if (net_.empty()) throw std::runtime_error("sound model: OpenCV DNN built an empty network");
+  net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
 }
 
 std::vector<float> BuiltinSoundClassifier::window_probabilities(const std::vector<float>& window) const {
+  return batch_probabilities({FeatureWindow{window, 1.0}}).front();
+}
+
+std::vector<std::vector<float>> BuiltinSoundClassifier::batch_probabilities(const std::vector<FeatureWindow>& windows) const {
+  const auto& a = model_.arch();
+  const std::size_t size = static_cast<std::size_t>(a.n_mels) * a.frames;
+  if (windows.empty()) return {};
+  const int dims[4] = {static_cast<int>(windows.size()), 1, a.n_mels, a.frames};
+  cv::Mat blob(4, dims, CV_32F);
+  for (std::size_t i = 0; i < windows.size(); ++i) {
+    if (windows[i].values.size() != size) throw std::invalid_argument("sound model: window has the wrong size");
+    std::copy(windows[i].values.begin(), windows[i].values.end(), blob.ptr<float>() + i * size);
+  }
+  cv::Mat out;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    net_.setInput(blob);
+    out = net_.forward().clone();
+  }
+  if (out.total() != windows.size() * static_cast<std::size_t>(a.n_classes))
+    throw std::runtime_error("sound model: OpenCV DNN returned the wrong number of outputs");
+  std::vector<std::vector<float>> probs;
+  for (std::size_t i = 0; i < windows.size(); ++i) {
+    const float* row = out.ptr<float>() + i * static_cast<std::size_t>(a.n_classes);
+    probs.emplace_back(row, row + a.n_classes);
+  }
+  return probs;
+}
+
+std::vector<float> BuiltinSoundClassifier::reference_window_probabilities(const std::vector<float>& window) const {
   if (window.size() != static_cast<std::size_t>(model_.arch().n_mels) * model_.arch().frames)
     throw std::invalid_argument("sound model: window has the wrong size");
   return nn::softmax(model_.logits(window.data()));

@@ -21,14 +21,17 @@ std::vector<float> WindowedClassifier::classify(const audio::AudioClip& clip) co
   return classify_log_mel(clip_log_mel(clip, frontend_));
 }
 
-std::vector<float> WindowedClassifier::classify_log_mel(const Eigen::MatrixXf& log_mel_db) const {
+std::vector<std::vector<float>> WindowedClassifier::batch_probabilities(const std::vector<FeatureWindow>& windows) const {
   std::vector<std::vector<float>> probs;
+  for (const auto& w : windows) probs.push_back(window_probabilities(w.values));
+  return probs;
+}
+
+std::vector<float> WindowedClassifier::classify_log_mel(const Eigen::MatrixXf& log_mel_db) const {
+  const auto windows = make_windows(log_mel_db, frontend_);
   std::vector<double> weights;
-  for (auto& w : make_windows(log_mel_db, frontend_)) {
-    probs.push_back(window_probabilities(w.values));
-    weights.push_back(w.weight);
-  }
-  return pool_windows(probs, weights);
+  for (const auto& w : windows) weights.push_back(w.weight);
+  return pool_windows(batch_probabilities(windows), weights);
 }
 
 std::unique_ptr<SoundClassifier> load_sound_classifier(const std::filesystem::path& model_file) {

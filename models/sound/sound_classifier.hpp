@@ -34,6 +34,9 @@ class WindowedClassifier : public SoundClassifier {
   std::vector<float> classify_log_mel(const Eigen::MatrixXf& log_mel_db) const;
   // Probabilities for one normalised [n_mels][window_frames] window.
   virtual std::vector<float> window_probabilities(const std::vector<float>& window) const = 0;
+  // Every window of a clip at once (the default scores them one by one; a back end that can run
+  // them as one batch overrides it).
+  virtual std::vector<std::vector<float>> batch_probabilities(const std::vector<FeatureWindow>& windows) const;
   const FrontendConfig& frontend() const { return frontend_; }
 
  private:

@@ -7,6 +7,7 @@
 #include <memory>
 #include <random>
 #include <ctime>
+#include <opencv2/core/utility.hpp>
 
 #include "core/audio/audio_io.hpp"
 #include "models/sound/sound_classifier.hpp"
@@ -37,6 +38,9 @@ int run(const BenchSoundOptions& o) {
     clip.channels.assign(1, std::vector<float>(static_cast<std::size_t>(o.seconds * clip.sample_rate)));
     for (std::size_t i = 0; i < clip.channels[0].size(); ++i) clip.channels[0][i] = ((i / 4000) % 3 == 0 ? 0.3f : 0.01f) * nd(rng);
   }
+  // One core: OpenCV DNN (both back ends) would otherwise spread a window over its thread pool,
+  // whose time the calling thread's CPU clock does not see.
+  cv::setNumThreads(1);
   model->classify(clip);  // warm-up (FFT plans, allocations)
   auto thread_ms = [] {
     timespec ts{};

@@ -11,6 +11,7 @@
 #include "models/sound/eval/confusion_image.hpp"
 #include "models/sound/eval/cross_validation.hpp"
 #include "models/sound/sound_classifier.hpp"
+#include "models/sound/train/train_options_json.hpp"
 #include "server/cli/command_registry.hpp"
 #include "server/cli/json_output.hpp"
 
@@ -21,7 +22,8 @@ using namespace startle::sound;
 struct EvalSoundOptions {
   std::vector<std::string> data;
   std::string model, png;
-  int folds = 0, epochs = 30, min_clips = 10, min_recordings = 5;
+  std::vector<std::string> train_options;
+  int folds = 0, epochs = startle::sound::train::TrainOptions{}.max_epochs, min_clips = 10, min_recordings = 5, jobs = 1;
   std::uint64_t seed = 1;
   bool json = false;
 };
@@ -44,11 +46,12 @@ int run_folds(const EvalSoundOptions& o) {
   t.max_epochs = o.epochs;
   t.min_clips = o.min_clips;
   t.min_recordings = o.min_recordings;
+  train::apply_train_option_overrides(t, o.train_options);
   auto data = eval::prepare_data({o.data.begin(), o.data.end()}, t.frontend, t.min_clips, t.min_recordings);
   auto cv = eval::cross_validate(data, t, o.folds, [&](const train::EpochRecord& r) {
     spdlog::info("  epoch {:3d}: loss {:.4f} train acc {:.3f} val acc {:.3f} val nll {:.3f} ({:.1f} s)", r.epoch, r.loss, r.train_accuracy, r.val_accuracy,
                  r.val_nll, r.seconds);
-  });
+  }, o.jobs);
   auto j = eval::metrics_to_json(cv.metrics);
   nlohmann::json not_covered = nlohmann::json::object();
   for (const auto& [cls, why] : data.coverage.not_covered) not_covered[cls] = why;
@@ -57,6 +60,7 @@ int run_folds(const EvalSoundOptions& o) {
   j["fold_accuracy"] = cv.fold_accuracy;
   j["fold_sizes"] = cv.fold_sizes;
   j["seed"] = o.seed;
+  j["training_options"] = train::train_options_to_json(t);
   j["classes"] = data.coverage.covered;
   j["not_covered"] = not_covered;
   j["background_max_prob"] = eval::distribution_json(cv.background_max_probs);
@@ -121,9 +125,12 @@ startle::cli::CommandRegistration registration{{"eval", "sound", "Evaluate the s
   app.add_option("--min-clips", o->min_clips, "clips a class needs to be learnt (folds)")->check(CLI::Range(2, 100000));
   app.add_option("--min-recordings", o->min_recordings, "recordings a class needs to be learnt (folds)")->check(CLI::Range(1, 100000));
   app.add_option("--confusion-png", o->png, "also draw the confusion matrix into this PNG");
+  app.add_option("--option", o->train_options, "training option for the folds, KEY.PATH=VALUE (e.g. augment.pitch_probability=0); repeatable");
+  app.add_option("--jobs", o->jobs, "folds trained at once, one thread each (same result for any value)")->check(CLI::Range(1, 64));
   startle::cli::add_json_flag(app, o->json);
   return [o] {
     if (o->folds && !o->model.empty()) throw startle::cli::UsageError("--folds trains its own models; it cannot be combined with --model");
+    if (!o->folds && !o->train_options.empty()) throw startle::cli::UsageError("--option sets how the folds train; it needs --folds");
     return o->folds ? run_folds(*o) : run_model(*o);
   };
 }}};

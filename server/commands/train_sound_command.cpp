@@ -7,6 +7,7 @@
 #include "models/sound/builtin_sound_classifier.hpp"
 #include "models/sound/eval/cross_validation.hpp"
 #include "models/sound/onnx/onnx_export.hpp"
+#include "models/sound/train/train_options_json.hpp"
 #include "server/cli/command_registry.hpp"
 #include "server/cli/json_output.hpp"
 
@@ -15,8 +16,10 @@ namespace {
 struct TrainSoundOptions {
   std::vector<std::string> data;
   std::string out, onnx;
+  std::vector<std::string> train_options;
   std::uint64_t seed = 1;
-  int epochs = 30, patience = 10, min_clips = 10, min_recordings = 5;
+  int epochs = startle::sound::train::TrainOptions{}.max_epochs, patience = startle::sound::train::TrainOptions{}.patience, min_clips = 10,
+      min_recordings = 5;
   bool json = false;
 };
 
@@ -28,6 +31,7 @@ int run(const TrainSoundOptions& o) {
   t.patience = o.patience;
   t.min_clips = o.min_clips;
   t.min_recordings = o.min_recordings;
+  train::apply_train_option_overrides(t, o.train_options);
   std::vector<std::filesystem::path> dirs(o.data.begin(), o.data.end());
   auto data = eval::prepare_data(dirs, t.frontend, t.min_clips, t.min_recordings);
   for (const auto& [cls, why] : data.coverage.not_covered) spdlog::info("not covered: {} ({})", cls, why);
@@ -40,7 +44,8 @@ int run(const TrainSoundOptions& o) {
   nlohmann::json extra{{"training",
                         {{"command", "startle train sound"}, {"data", o.data}, {"seed", o.seed}, {"max_epochs", o.epochs}, {"best_epoch", result.best_epoch},
                          {"best_val_balanced_accuracy", result.best_val_accuracy}, {"train_clips", result.train_clips}, {"val_clips", result.val_clips},
-                         {"min_clips", o.min_clips}, {"min_recordings", o.min_recordings}, {"not_covered", not_covered}}}};
+                         {"min_clips", o.min_clips}, {"min_recordings", o.min_recordings}, {"not_covered", not_covered},
+                         {"options", train::train_options_to_json(t)}}}};
   save_builtin_sound_model(o.out, result.weights, result.frontend, result.classes, extra);
   if (!o.onnx.empty()) {
     BuiltinSoundClassifier model(result.weights, result.frontend, result.classes);
@@ -64,6 +69,7 @@ startle::cli::CommandRegistration registration{{"train", "sound", "Train the bui
   app.add_option("--patience", o->patience, "early-stopping patience in epochs")->check(CLI::Range(1, 10000));
   app.add_option("--min-clips", o->min_clips, "clips a class needs to be learnt")->check(CLI::Range(2, 100000));
   app.add_option("--min-recordings", o->min_recordings, "distinct recordings a class needs to be learnt")->check(CLI::Range(1, 100000));
+  app.add_option("--option", o->train_options, "training option KEY.PATH=VALUE (e.g. augment.pitch_probability=0, dropout=0.3); repeatable");
   startle::cli::add_json_flag(app, o->json);
   return [o] { return run(*o); };
 }}};

@@ -81,11 +81,7 @@ TEST(Scenarios, BadFilesGiveClearErrors) {
 
 // End to end: every default scenario through `startle run-trial` with the real models, real
 // images and SimRobot gives its expected verdict.
-// DISABLED (issue #8/#4): the male_scream scenario's rendered clip sits at the classifier's edge
-// (male_scream 0.31 vs crying_baby 0.19 in one run, crying_baby 0.27 vs male_scream 0.24 in
-// another: the clip's start follows the streamed onset, so runs differ), so the test is flaky
-// until the classifier improves. The other three scenarios were right in every run.
-TEST(ScenariosEndToEnd, DISABLED_EveryScenarioGivesItsExpectedVerdict) {
+TEST(ScenariosEndToEnd, EveryScenarioGivesItsExpectedVerdict) {
   const auto cfg = config::load_config(config::default_config_path());
   STARTLE_REQUIRE_PATH(cfg.at("pipeline.sound_model").get<std::string>());
   STARTLE_REQUIRE_PATH(cfg.at("pipeline.motion_models").get<std::string>());

@@ -1,6 +1,7 @@
 // The classifier interface end to end: a tiny network trained on generated clips, saved and
 // loaded back, exported to ONNX (startle's own writer) and run by OpenCV DNN — the two back ends
-// must agree to 1e-4 — and bad model files rejected with clear errors.
+// must agree to 1e-4, and the built-in classifier's OpenCV path must agree with its Eigen
+// reference forward to 1e-4 — and bad model files rejected with clear errors.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -62,6 +63,13 @@ std::unique_ptr<BuiltinSoundClassifier> random_model(int classes, std::uint64_t 
 void expect_close(const std::vector<float>& a, const std::vector<float>& b, float tol) {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], tol) << "class " << i;
+}
+
+// Every window of the clip: OpenCV DNN (what classify() uses) against the Eigen reference forward.
+void expect_opencv_matches_eigen(const BuiltinSoundClassifier& model, const startle::audio::AudioClip& clip) {
+  const auto windows = make_windows(clip_log_mel(clip, model.frontend()), model.frontend());
+  ASSERT_FALSE(windows.empty());
+  for (const auto& w : windows) expect_close(model.window_probabilities(w.values), model.reference_window_probabilities(w.values), 1e-4f);
 }
 
 }  // namespace
@@ -148,6 +156,7 @@ TEST(SoundOnnx, ExportedNetworkMatchesBuiltinThroughOpenCv) {
   for (std::uint32_t s = 0; s < 3; ++s) {
     const auto clip = make_clip(static_cast<int>(s % 2), s, 0.4 + 0.5 * s);
     expect_close(onnx_model->classify(clip), model->classify(clip), 1e-4f);
+    expect_opencv_matches_eigen(*model, clip);
   }
   // A sidecar whose class list does not match the network's outputs is rejected at load time.
   auto j = nlohmann::json::parse(std::ifstream(dir / "model.json"));
@@ -172,5 +181,6 @@ TEST(SoundOnnx, ShippedModelMatchesItsOnnxExport) {
   for (std::uint32_t s = 0; s < 2; ++s) {
     const auto clip = make_clip(static_cast<int>(s), s + 20, 5.0);
     expect_close(onnx_model->classify(clip), builtin->classify(clip), 1e-4f);
+    expect_opencv_matches_eigen(*builtin, clip);
   }
 }

@@ -3,6 +3,10 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <iterator>
+#include <thread>
 #include <chrono>
 #include <cmath>
 
@@ -56,7 +60,8 @@ nlohmann::json distribution_json(std::vector<float> v) {
           {"mean", mean / v.size()}};
 }
 
-CrossValidationResult cross_validate(const PreparedData& data, const train::TrainOptions& options, int k, const train::ProgressFn& progress) {
+CrossValidationResult cross_validate(const PreparedData& data, const train::TrainOptions& options, int k, const train::ProgressFn& progress,
+                                     int jobs) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto& classes = data.coverage.covered;
   std::vector<int> labels;
@@ -66,10 +71,17 @@ CrossValidationResult cross_validate(const PreparedData& data, const train::Trai
     groups.push_back(c.group);
   }
   const auto fold = grouped_folds(labels, groups, k, options.seed);
-  CrossValidationResult r;
-  r.fold_sizes.assign(k, 0);
-  r.fold_accuracy.assign(k, 0);
-  for (int f = 0; f < k; ++f) {
+  struct FoldOutcome {
+    std::vector<Prediction> predictions;
+    std::vector<float> background_max_probs;
+    int size = 0;
+    double accuracy = 0;
+    std::exception_ptr error;
+  };
+  std::vector<FoldOutcome> outcomes(k);
+  // Each fold depends only on its own seed, so the result is the same for any number of jobs.
+  auto run_fold = [&](int f) {
+    auto& out = outcomes[f];
     std::vector<train::FeatureClip> train_set, bg_train, bg_test;
     std::vector<const train::FeatureClip*> test_set;
     for (std::size_t i = 0; i < data.clips.size(); ++i) {
@@ -86,13 +98,35 @@ CrossValidationResult cross_validate(const PreparedData& data, const train::Trai
     for (const auto* c : test_set) {
       Prediction p{c->label, model.classify_log_mel(c->log_mel_db), c->source, c->file};
       correct += std::max_element(p.probs.begin(), p.probs.end()) - p.probs.begin() == c->label;
-      r.predictions.push_back(std::move(p));
+      out.predictions.push_back(std::move(p));
     }
-    r.fold_sizes[f] = static_cast<int>(test_set.size());
-    r.fold_accuracy[f] = test_set.empty() ? 0 : static_cast<double>(correct) / test_set.size();
-    spdlog::info("fold {}/{}: accuracy {:.3f} ({}/{}), best epoch {}", f + 1, k, r.fold_accuracy[f], correct, test_set.size(), trained.best_epoch);
-    const auto bg = background_max_probabilities(model, bg_test);
-    r.background_max_probs.insert(r.background_max_probs.end(), bg.begin(), bg.end());
+    out.size = static_cast<int>(test_set.size());
+    out.accuracy = test_set.empty() ? 0 : static_cast<double>(correct) / test_set.size();
+    spdlog::info("fold {}/{}: accuracy {:.3f} ({}/{}), best epoch {}", f + 1, k, out.accuracy, correct, test_set.size(), trained.best_epoch);
+    out.background_max_probs = background_max_probabilities(model, bg_test);
+  };
+  std::atomic<int> next{0};
+  auto worker = [&] {
+    for (int f; (f = next++) < k;) {
+      try {
+        run_fold(f);
+      } catch (...) {
+        outcomes[f].error = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 1; j < std::clamp(jobs, 1, k); ++j) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+
+  CrossValidationResult r;
+  for (auto& out : outcomes) {
+    if (out.error) std::rethrow_exception(out.error);
+    r.fold_sizes.push_back(out.size);
+    r.fold_accuracy.push_back(out.accuracy);
+    std::move(out.predictions.begin(), out.predictions.end(), std::back_inserter(r.predictions));
+    r.background_max_probs.insert(r.background_max_probs.end(), out.background_max_probs.begin(), out.background_max_probs.end());
   }
   r.metrics = compute_metrics(classes, r.predictions);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

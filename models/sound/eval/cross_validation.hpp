@@ -38,7 +38,9 @@ struct CrossValidationResult {
   double seconds = 0;
 };
 
-CrossValidationResult cross_validate(const PreparedData& data, const train::TrainOptions& options, int folds, const train::ProgressFn& progress = {});
+// `jobs` folds train at once, each on its own thread (the result does not depend on it).
+CrossValidationResult cross_validate(const PreparedData& data, const train::TrainOptions& options, int folds, const train::ProgressFn& progress = {},
+                                     int jobs = 1);
 
 // For a threshold t on the max probability: the share of background windows under t and of
 // correctly classified clips at or over t; and the recommended "unsure" threshold (the smallest

@@ -12,8 +12,10 @@ namespace startle::sound::nn {
 struct CnnArch {
   int n_mels = 64;
   int frames = 200;                     // time frames per input window
-  std::vector<int> channels{8, 16, 32, 64};  // one conv block each; 2x2 max-pool after all but the last
-  int dense_units = 64;
+  // One conv block each; 2x2 max-pool after all but the last. The default is the shipped model's
+  // (5-fold CV, seed 1, 60 epochs: accuracy 0.89 vs 0.83 for {8, 16, 32, 64} / 64; models/sound/default/MODEL.md).
+  std::vector<int> channels{12, 24, 48, 96};
+  int dense_units = 96;
   float leaky_slope = 0.1f;
   int n_classes = 0;
 

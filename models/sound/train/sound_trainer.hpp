@@ -19,8 +19,8 @@ namespace startle::sound::train {
 
 struct TrainOptions {
   std::uint64_t seed = 1;
-  int max_epochs = 30;
-  int patience = 10;            // epochs without a better validation score before stopping
+  int max_epochs = 60;
+  int patience = 20;            // epochs without a better validation score before stopping
   int batch_size = 32;
   int samples_per_epoch = 0;    // 0: twice the number of training clips
   AdamOptions adam;             // lr 1e-3 as in the paper
