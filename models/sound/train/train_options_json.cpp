@@ -1,6 +1,7 @@
 #include "models/sound/train/train_options_json.hpp"
 
 #include <stdexcept>
+#include <type_traits>
 
 #include "core/config/config_loader.hpp"
 
@@ -10,27 +11,53 @@ using nlohmann::json;
 
 namespace {
 
-json augment_to_json(const AugmentOptions& a) {
-  return {{"mix_probability", a.mix_probability},
-          {"snr_min_db", a.snr_min_db},
-          {"snr_max_db", a.snr_max_db},
-          {"synthetic_noise_share", a.synthetic_noise_share},
-          {"eq_max_db", a.eq_max_db},
-          {"reverb_probability", a.reverb_probability},
-          {"rt60_max_s", a.rt60_max_s},
-          {"time_masks", a.time_masks},
-          {"time_mask_max", a.time_mask_max},
-          {"freq_masks", a.freq_masks},
-          {"freq_mask_max", a.freq_mask_max},
-          {"stretch_probability", a.stretch_probability},
-          {"stretch_max", a.stretch_max},
-          {"pitch_probability", a.pitch_probability},
-          {"pitch_max_bands", a.pitch_max_bands},
-          {"mixup_probability", a.mixup_probability},
-          {"mixup_max_rel_db", a.mixup_max_rel_db},
-          {"bandlimit_probability", a.bandlimit_probability},
-          {"bandlimit_min_hz", a.bandlimit_min_hz}};
+// Every option once, by its JSON name: `visit(group, name, member)` is called for each field, so
+// writing and reading the options share one list. `group` is "" for top-level fields.
+template <typename Options, typename Visit>
+void for_each_option(Options& o, Visit&& visit) {
+  visit("", "seed", o.seed);
+  visit("", "max_epochs", o.max_epochs);
+  visit("", "patience", o.patience);
+  visit("", "batch_size", o.batch_size);
+  visit("", "samples_per_epoch", o.samples_per_epoch);
+  visit("adam", "lr", o.adam.lr);
+  visit("adam", "beta1", o.adam.beta1);
+  visit("adam", "beta2", o.adam.beta2);
+  visit("adam", "eps", o.adam.eps);
+  visit("adam", "weight_decay", o.adam.weight_decay);
+  visit("", "final_lr_fraction", o.final_lr_fraction);
+  visit("", "dropout", o.dropout);
+  visit("", "val_fraction", o.val_fraction);
+  visit("", "background_share", o.background_share);
+  visit("", "background_weight", o.background_weight);
+  visit("", "min_clips", o.min_clips);
+  visit("", "min_recordings", o.min_recordings);
+  auto& a = o.augment;
+  visit("augment", "mix_probability", a.mix_probability);
+  visit("augment", "snr_min_db", a.snr_min_db);
+  visit("augment", "snr_max_db", a.snr_max_db);
+  visit("augment", "synthetic_noise_share", a.synthetic_noise_share);
+  visit("augment", "eq_max_db", a.eq_max_db);
+  visit("augment", "reverb_probability", a.reverb_probability);
+  visit("augment", "rt60_max_s", a.rt60_max_s);
+  visit("augment", "time_masks", a.time_masks);
+  visit("augment", "time_mask_max", a.time_mask_max);
+  visit("augment", "freq_masks", a.freq_masks);
+  visit("augment", "freq_mask_max", a.freq_mask_max);
+  visit("augment", "stretch_probability", a.stretch_probability);
+  visit("augment", "stretch_max", a.stretch_max);
+  visit("augment", "pitch_probability", a.pitch_probability);
+  visit("augment", "pitch_max_bands", a.pitch_max_bands);
+  visit("augment", "mixup_probability", a.mixup_probability);
+  visit("augment", "mixup_max_rel_db", a.mixup_max_rel_db);
+  visit("augment", "bandlimit_probability", a.bandlimit_probability);
+  visit("augment", "bandlimit_min_hz", a.bandlimit_min_hz);
+  visit("arch", "channels", o.arch.channels);
+  visit("arch", "dense_units", o.arch.dense_units);
+  visit("arch", "leaky_slope", o.arch.leaky_slope);
 }
+
+const json& group_of(const json& j, const char* group) { return *group ? j.at(group) : j; }
 
 // Same keys and the same kind of value (number / boolean / array) as the defaults, recursively.
 void check_shape(const json& reference, const json& patched, const std::string& path) {
@@ -50,11 +77,6 @@ void check_shape(const json& reference, const json& patched, const std::string& 
   }
 }
 
-template <typename T>
-void read(const json& j, const char* key, T& out) {
-  out = j.at(key).get<T>();
-}
-
 // The front end without its band statistics (those are learnt from the training clips).
 json frontend_options_to_json(const FrontendConfig& f) {
   json j = frontend_to_json(f);
@@ -66,22 +88,10 @@ json frontend_options_to_json(const FrontendConfig& f) {
 }  // namespace
 
 json train_options_to_json(const TrainOptions& o) {
-  return {{"seed", o.seed},
-          {"max_epochs", o.max_epochs},
-          {"patience", o.patience},
-          {"batch_size", o.batch_size},
-          {"samples_per_epoch", o.samples_per_epoch},
-          {"adam", {{"lr", o.adam.lr}, {"beta1", o.adam.beta1}, {"beta2", o.adam.beta2}, {"eps", o.adam.eps}, {"weight_decay", o.adam.weight_decay}}},
-          {"final_lr_fraction", o.final_lr_fraction},
-          {"dropout", o.dropout},
-          {"val_fraction", o.val_fraction},
-          {"background_share", o.background_share},
-          {"background_weight", o.background_weight},
-          {"min_clips", o.min_clips},
-          {"min_recordings", o.min_recordings},
-          {"augment", augment_to_json(o.augment)},
-          {"arch", {{"channels", o.arch.channels}, {"dense_units", o.arch.dense_units}, {"leaky_slope", o.arch.leaky_slope}}},
-          {"frontend", frontend_options_to_json(o.frontend)}};
+  json j = json::object();
+  for_each_option(o, [&](const char* group, const char* name, const auto& value) { (*group ? j[group] : j)[name] = value; });
+  j["frontend"] = frontend_options_to_json(o.frontend);
+  return j;
 }
 
 void apply_train_option_overrides(TrainOptions& o, const std::vector<std::string>& assignments) {
@@ -97,49 +107,9 @@ void apply_train_option_overrides(TrainOptions& o, const std::vector<std::string
   }
   check_shape(reference, j, "");
   TrainOptions out = o;
-  read(j, "seed", out.seed);
-  read(j, "max_epochs", out.max_epochs);
-  read(j, "patience", out.patience);
-  read(j, "batch_size", out.batch_size);
-  read(j, "samples_per_epoch", out.samples_per_epoch);
-  const auto& adam = j.at("adam");
-  read(adam, "lr", out.adam.lr);
-  read(adam, "beta1", out.adam.beta1);
-  read(adam, "beta2", out.adam.beta2);
-  read(adam, "eps", out.adam.eps);
-  read(adam, "weight_decay", out.adam.weight_decay);
-  read(j, "final_lr_fraction", out.final_lr_fraction);
-  read(j, "dropout", out.dropout);
-  read(j, "val_fraction", out.val_fraction);
-  read(j, "background_share", out.background_share);
-  read(j, "background_weight", out.background_weight);
-  read(j, "min_clips", out.min_clips);
-  read(j, "min_recordings", out.min_recordings);
-  const auto& a = j.at("augment");
-  auto& oa = out.augment;
-  read(a, "mix_probability", oa.mix_probability);
-  read(a, "snr_min_db", oa.snr_min_db);
-  read(a, "snr_max_db", oa.snr_max_db);
-  read(a, "synthetic_noise_share", oa.synthetic_noise_share);
-  read(a, "eq_max_db", oa.eq_max_db);
-  read(a, "reverb_probability", oa.reverb_probability);
-  read(a, "rt60_max_s", oa.rt60_max_s);
-  read(a, "time_masks", oa.time_masks);
-  read(a, "time_mask_max", oa.time_mask_max);
-  read(a, "freq_masks", oa.freq_masks);
-  read(a, "freq_mask_max", oa.freq_mask_max);
-  read(a, "stretch_probability", oa.stretch_probability);
-  read(a, "stretch_max", oa.stretch_max);
-  read(a, "pitch_probability", oa.pitch_probability);
-  read(a, "pitch_max_bands", oa.pitch_max_bands);
-  read(a, "mixup_probability", oa.mixup_probability);
-  read(a, "mixup_max_rel_db", oa.mixup_max_rel_db);
-  read(a, "bandlimit_probability", oa.bandlimit_probability);
-  read(a, "bandlimit_min_hz", oa.bandlimit_min_hz);
-  const auto& arch = j.at("arch");
-  read(arch, "channels", out.arch.channels);
-  read(arch, "dense_units", out.arch.dense_units);
-  read(arch, "leaky_slope", out.arch.leaky_slope);
+  for_each_option(out, [&](const char* group, const char* name, auto& value) {
+    value = group_of(j, group).at(name).get<std::remove_reference_t<decltype(value)>>();
+  });
   out.frontend = frontend_from_json(j.at("frontend"));  // validates it
   o = out;
 }
