@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <utility>
 #include <variant>
 
 #include "core/audio/audio_io.hpp"
@@ -51,12 +52,27 @@ void add_into(AudioClip& a, const AudioClip& b) {
     for (std::size_t i = 0; i < a.frames(); ++i) a.channels[c][i] = std::clamp(a.channels[c][i] + b.channels[c][i], -1.0f, 1.0f);
 }
 
+// Mean levels (dBFS) over stream samples [from, to) of the clean clip (which starts at stream
+// sample `clip_start`) and of the background's four channels; [from, from + 1 ms) if empty.
+std::pair<double, double> levels_between(const std::vector<float>& clip, std::size_t clip_start, const AudioClip& background,
+                                         std::size_t from, std::size_t to) {
+  to = std::min(std::max(to, from + static_cast<std::size_t>(background.sample_rate / 1000)), background.frames());
+  double pc = 0, pb = 0;
+  for (std::size_t i = from; i < to; ++i) {
+    if (i >= clip_start && i - clip_start < clip.size()) pc += double(clip[i - clip_start]) * clip[i - clip_start];
+    for (const auto& ch : background.channels) pb += double(ch[i]) * ch[i] / static_cast<double>(background.channels.size());
+  }
+  const double n = std::max<double>(1.0, static_cast<double>(to) - static_cast<double>(from));
+  return {10 * std::log10(pc / n + 1e-20), 10 * std::log10(pb / n + 1e-20)};
+}
+
 void check(const OnsetEvalOptions& o) {
   if (!(o.min_rise_db > 0 && o.max_rise_db >= o.min_rise_db && o.max_rise_db < 120))
     throw AudioError("onset eval: need 0 < min_rise_db ≤ max_rise_db < 120");
   if (!(o.loud_db > o.emerge_db && o.emerge_db >= 0 && o.loud_db < o.min_rise_db))
     throw AudioError("onset eval: need 0 ≤ emerge_db < loud_db < min_rise_db");
   if (!(o.minutes >= 0 && o.minutes <= 600)) throw AudioError("onset eval: minutes must be in [0, 600]");
+  if (!(o.truth_gap_ms >= 0 && o.truth_gap_ms <= 50)) throw AudioError("onset eval: truth_gap_ms must be in [0, 50]");
   if (!(o.tolerance_ms > 0)) throw AudioError("onset eval: tolerance must be positive");
   if (!(o.background_dbfs < 0 && o.background_dbfs > -120 && o.fan_dbfs < 0)) throw AudioError("onset eval: bad background level");
   if (!(o.lead_s >= 1.0 && o.lead_s <= 60 && o.tail_s >= 0 && o.tail_s <= 60)) throw AudioError("onset eval: lead_s in [1, 60], tail_s in [0, 60]");
@@ -132,7 +148,7 @@ OnsetEvalResult evaluate_onsets(const std::vector<DatasetClip>& clips, const std
     const double peak = *std::max_element(levels.begin(), levels.end());
     const double gain = std::pow(10.0, (o.background_dbfs + c.rise_db - peak) / 20.0);
     for (auto& v : x) v = static_cast<float>(v * gain);
-    const std::size_t truth = loud_onset_sample(x, rate, o.background_dbfs, o.loud_db, o.emerge_db);
+    const std::size_t truth = loud_onset_sample(x, rate, o.background_dbfs, o.loud_db, o.emerge_db, o.truth_gap_ms / 1000.0);
     c.truth_s = static_cast<double>(truth) / rate;
     const std::size_t loud = loud_onset_sample(x, rate, o.background_dbfs, o.loud_db, o.loud_db, 0.0);
     c.attack_ms = 1000.0 * (static_cast<double>(loud) - static_cast<double>(truth)) / rate;
@@ -151,7 +167,8 @@ OnsetEvalResult evaluate_onsets(const std::vector<DatasetClip>& clips, const std
     rb.rt60_s = o.rt60_s;
     const auto& bg = backgrounds[rng() % backgrounds.size()];
     const std::size_t offset = rng() % bg.size();
-    add_into(stream, render_from_direction(loop_to(bg, mono.size(), offset, rate), rate, settings.mics, rb));
+    const AudioClip background = render_from_direction(loop_to(bg, mono.size(), offset, rate), rate, settings.mics, rb);
+    add_into(stream, background);
 
     SoundWatcher watcher(settings.watcher, settings.mics);
     const auto replay = replay_through_watcher(watcher, stream, block);
@@ -167,6 +184,11 @@ OnsetEvalResult evaluate_onsets(const std::vector<DatasetClip>& clips, const std
       c.detected = true;
       c.error_ms = (l->t0_s - insert_s - c.truth_s) * 1000.0;
       c.level_dbfs = l->level_dbfs;
+      const auto detected_at = static_cast<std::size_t>(std::clamp(std::lround(l->t0_s * rate), 0L, static_cast<long>(mono.size())));
+      const std::size_t true_at = lead + truth;
+      const auto [clip_db, background_db] = levels_between(x, lead, background, std::min(detected_at, true_at), std::max(detected_at, true_at));
+      c.clip_db_between = clip_db - o.background_dbfs;
+      c.background_db_between = background_db - o.background_dbfs;
     }
     result.background_s += insert_s - 0.05;
     result.clips.push_back(std::move(c));

@@ -29,6 +29,7 @@ struct OnsetEvalOptions {
   double tolerance_ms = 10;
   double loud_db = 15;   // truth: first 5 ms frame this far above the background is "loud" ...
   double emerge_db = 5;  // ... then back to where the clean sound emerged this far above it
+  double truth_gap_ms = 1;  // ... over dips below that level shorter than this
   double rt60_s = 0;
   double lead_s = 3.0, tail_s = 0.5;
   double block_s = 0.01;  // stream block size
@@ -46,6 +47,11 @@ struct OnsetClipResult {
   bool detected = false;      // a LoudSound from 50 ms before the clip on
   double error_ms = 0;        // detected onset − truth (first LoudSound), if detected
   double level_dbfs = 0;      // detector level of that onset
+  // Why an onset is off: the mean level (dB over `background_dbfs`) of the clean clip and of
+  // the background recording alone between the detected and the true onset. An early onset
+  // with the clip itself above `emerge_db` in between found a quieter start of the same sound
+  // that the truth split off at a dip; one with the background louder was fooled by it.
+  double clip_db_between = 0, background_db_between = 0;
   bool hit(double tolerance_ms) const { return detected && error_ms >= -tolerance_ms && error_ms <= tolerance_ms; }
 };
 

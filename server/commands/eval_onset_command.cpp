@@ -45,10 +45,42 @@ double quantile(std::vector<double> v, double q) {
 void write_per_clip(const std::string& file, const OnsetEvalResult& r, double tolerance_ms) {
   std::ofstream out(file);
   if (!out) throw std::runtime_error("cannot write " + file);
-  out << "file,label,rise_db,truth_s,attack_ms,detected,error_ms,level_dbfs,hit\n";
+  out << "file,label,rise_db,truth_s,attack_ms,detected,error_ms,level_dbfs,hit,clip_db_between,background_db_between\n";
+  const double nan = std::nan("");
   for (const auto& c : r.clips)
     out << c.path.filename().string() << ',' << c.label << ',' << c.rise_db << ',' << c.truth_s << ',' << c.attack_ms << ','
-        << c.detected << ',' << (c.detected ? c.error_ms : std::nan("")) << ',' << c.level_dbfs << ',' << c.hit(tolerance_ms) << '\n';
+        << c.detected << ',' << (c.detected ? c.error_ms : nan) << ',' << c.level_dbfs << ',' << c.hit(tolerance_ms) << ','
+        << (c.detected ? c.clip_db_between : nan) << ',' << (c.detected ? c.background_db_between : nan) << '\n';
+}
+
+// What the misses have in common, so a change to the detector can be aimed at one cause.
+void print_miss_causes(const OnsetEvalResult& r, const OnsetEvalOptions& e) {
+  int missed = 0, early_same_sound = 0, early_background = 0, early_other = 0, late = 0;
+  std::vector<double> late_attack;
+  for (const auto& c : r.clips) {
+    if (c.hit(e.tolerance_ms)) continue;
+    if (!c.detected) {
+      ++missed;
+    } else if (c.error_ms > 0) {
+      ++late;
+      late_attack.push_back(c.attack_ms);
+    } else if (c.clip_db_between >= e.emerge_db && c.clip_db_between >= c.background_db_between) {
+      ++early_same_sound;
+    } else if (c.background_db_between > c.clip_db_between) {
+      ++early_background;
+    } else {
+      ++early_other;
+    }
+  }
+  std::cout << "misses: " << missed << " not detected; " << early_same_sound
+            << " early on a quieter start of the same clip (the clip is above the emergence level in between, the truth split it off at a dip); "
+            << early_background << " early on a background burst (louder than the clip in between); " << early_other << " early otherwise; " << late
+            << " late (their attack, truth to first loud frame: median " << quantile(late_attack, 0.5) << " ms)\n";
+  for (double attack : {10.0, 20.0, 50.0}) {
+    const auto n = std::count_if(r.clips.begin(), r.clips.end(), [&](const auto& c) { return c.attack_ms <= attack; });
+    const auto hits = std::count_if(r.clips.begin(), r.clips.end(), [&](const auto& c) { return c.attack_ms <= attack && c.hit(e.tolerance_ms); });
+    std::cout << "clips with attack ≤ " << attack << " ms: " << hits << " of " << n << " within ±" << e.tolerance_ms << " ms\n";
+  }
 }
 
 int run(Options o) {
@@ -69,7 +101,7 @@ int run(Options o) {
   std::cout << "placement: clip peak (5 ms frame) " << o.eval.min_rise_db << ".." << o.eval.max_rise_db << " dB above a "
             << o.eval.background_dbfs << " dBFS looped background recording + " << o.eval.fan_dbfs << " dBFS fan noise, after "
             << o.eval.lead_s << " s of background; truth from the clean clip: first 5 ms frame " << o.eval.loud_db
-            << " dB above the background, back on the 1 ms envelope to " << o.eval.emerge_db << " dB above it\n";
+            << " dB above the background, back on the 1 ms envelope to " << o.eval.emerge_db << " dB above it (dips shorter than " << o.eval.truth_gap_ms << " ms do not end the sound)\n";
   std::vector<double> err, abs_err;
   int detected = 0;
   for (const auto& c : r.clips) {
@@ -93,6 +125,7 @@ int run(Options o) {
   for (double b : {1.0, 2.0, 5.0, 10.0, 20.0})
     std::cout << "; ≤" << b << " ms " << std::count_if(abs_err.begin(), abs_err.end(), [&](double e) { return e <= b; });
   std::cout << "\nfalse alarms " << r.false_alarms << " in " << r.background_s / 60 << " min of background\n";
+  print_miss_causes(r, o.eval);
   if (!o.per_clip.empty()) write_per_clip(o.per_clip, r, tol);
   nlohmann::json result = {{"hit_rate", r.hit_rate(tol)}, {"onset_error_ms_median", quantile(err, 0.5)},
                            {"false_alarms_per_10min", r.false_alarms_per_10min()}};
@@ -113,6 +146,7 @@ startle::cli::CommandRegistration registration{{"eval", "onset", "Onset detectio
   app.add_option("--tolerance-ms", e.tolerance_ms, "a hit is an onset within this of the truth")->capture_default_str();
   app.add_option("--loud-db", e.loud_db, "truth: level over the background that counts as loud")->capture_default_str();
   app.add_option("--emerge-db", e.emerge_db, "truth: level over the background where the sound starts")->capture_default_str();
+  app.add_option("--truth-gap-ms", e.truth_gap_ms, "truth: dips below the emergence level shorter than this do not end the sound")->capture_default_str();
   app.add_option("--rt60", e.rt60_s, "room reverberation, s")->check(CLI::Range(0.0, 2.0));
   app.add_option("--fold", o->fold, "clips to use: all, even or odd (by sorted index; for tuning on one half)")->capture_default_str();
   app.add_option("--per-clip", o->per_clip, "write a CSV with one row per clip");

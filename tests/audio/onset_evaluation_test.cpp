@@ -1,5 +1,6 @@
 // The onset evaluation on a tiny synthetic dataset: sharp bursts are hits with a small error,
-// a slow fade-in is not detected (not sudden), and bad options are errors.
+// a slow fade-in is not detected (not sudden), a quieter start split off by a short dip is
+// reported as such, and bad options are errors.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -69,6 +70,39 @@ TEST(OnsetEvaluation, BurstsHitFadeMissed) {
   EXPECT_DOUBLE_EQ(odd.clips[0].error_ms, r.clips[1].error_ms);
 }
 
+// 30 ms of noise 18 dB under the peak, a 3 ms dip to silence, then the loud burst: the detector
+// finds the quieter start; the truth (dips ≤ 1 ms) begins at the burst, so the onset is early
+// with the clip itself, not the background, in between. A 5 ms gap tolerance joins the two.
+TEST(OnsetEvaluation, QuieterStartSplitOffByADip) {
+  const fs::path dir = startle::test::scratch_dir("onset-eval-dip");
+  std::mt19937 rng(9);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  AudioClip c;
+  c.channels.assign(1, std::vector<float>(12000, 0.0f));
+  const std::size_t pre = 2000, burst = pre + 480 + 48;
+  for (std::size_t i = pre; i < pre + 480; ++i) c.channels[0][i] = 0.3f * std::pow(10.0f, -18.0f / 20.0f) * g(rng);
+  for (std::size_t i = burst; i < c.frames(); ++i) c.channels[0][i] = 0.3f * g(rng) * std::exp(-static_cast<float>(i - burst) / 3000.0f);
+  write_wav(dir / "dip.wav", c);
+  TinySet set = make_set();
+  const std::vector<DatasetClip> clips{{dir / "dip.wav", "dip"}};
+  OnsetEvalOptions o;
+  o.minutes = 0;
+  o.lead_s = 1.5;
+  o.min_rise_db = o.max_rise_db = 30;
+  const OnsetEvalResult split = evaluate_onsets(clips, set.backgrounds, AudioSettings{}, o);
+  ASSERT_EQ(split.clips.size(), 1u);
+  const OnsetClipResult& r = split.clips[0];
+  ASSERT_TRUE(r.detected);
+  EXPECT_NEAR(r.truth_s, static_cast<double>(burst) / 16000, 0.002);
+  EXPECT_NEAR(r.error_ms, -1000.0 * (burst - pre) / 16000, 3.0);
+  EXPECT_GT(r.clip_db_between, o.emerge_db);
+  EXPECT_GT(r.clip_db_between, r.background_db_between + 5);
+  o.truth_gap_ms = 5;
+  const OnsetEvalResult joined = evaluate_onsets(clips, set.backgrounds, AudioSettings{}, o);
+  EXPECT_NEAR(joined.clips[0].truth_s, static_cast<double>(pre) / 16000, 0.002);
+  EXPECT_TRUE(joined.clips[0].hit(o.tolerance_ms)) << joined.clips[0].error_ms;
+}
+
 TEST(OnsetEvaluation, BadOptions) {
   const TinySet set = make_set();
   OnsetEvalOptions o;
@@ -79,5 +113,7 @@ TEST(OnsetEvaluation, BadOptions) {
   EXPECT_THROW(evaluate_onsets(set.clips, set.backgrounds, AudioSettings{}, o), AudioError);
   o = {};
   EXPECT_THROW(evaluate_onsets(set.clips, {}, AudioSettings{}, o), AudioError);
+  o.truth_gap_ms = -1;
+  EXPECT_THROW(evaluate_onsets(set.clips, set.backgrounds, AudioSettings{}, o), AudioError);
   EXPECT_THROW(loop_to(std::vector<float>(2, 0.0f), 100, 0, 16000), AudioError);
 }
