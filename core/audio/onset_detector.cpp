@@ -9,6 +9,11 @@
 namespace startle::audio {
 namespace {
 
+// A plateau at most this loud (percentile of the floor history's frame powers) is one the
+// background reaches on its own, e.g. a syllable of speech.
+constexpr double kBackgroundBurstPercentile = 0.99;
+constexpr double kPlateauS = 0.01;  // the plateau's level is measured over its first 10 ms
+
 void check(const OnsetConfig& c) {
   if (c.sample_rate <= 0 || c.sample_rate > 384000) throw AudioError("onset: bad sample rate");
   if (!(c.frame_s >= 0.001 && c.frame_s <= 0.05)) throw AudioError("onset: frame_s must be in [1, 50] ms");
@@ -88,14 +93,14 @@ double OnsetDetector::mean_floor_power() const {
 // the sound adds evidence, over background it removes it, so one noisy sample on either side
 // of E moves the answer by a sample, not by the length of the run (as a first-crossing
 // search would).
-std::size_t OnsetDetector::refine(double floor_power) const {
+std::size_t OnsetDetector::refine(double background_power) const {
   const std::vector<float> buf(recent_.begin(), recent_.end());
   const auto half = static_cast<long>(std::max(1, config_.sample_rate / 2000));
   const auto n = static_cast<long>(buf.size());
   std::vector<double> cum(buf.size() + 1, 0.0);
   for (std::size_t i = 0; i < buf.size(); ++i) cum[i + 1] = cum[i] + double(buf[i]) * buf[i];
-  // The sound is E above the floor when the mix is floor·(1 + 10^(emerge/10)).
-  const double emerge = std::max(floor_power, 1e-14) * (1.0 + std::pow(10.0, config_.emerge_db / 10.0));
+  // The sound is E above the background when the mix is background·(1 + 10^(emerge/10)).
+  const double emerge = std::max(background_power, 1e-14) * (1.0 + std::pow(10.0, config_.emerge_db / 10.0));
   const auto search = std::min(n, static_cast<long>(std::lround(config_.refine_window_s * config_.sample_rate)) + static_cast<long>(frame_len_));
   double s = 0, best = -1e300;
   long best_t = n - 1;
@@ -106,6 +111,22 @@ std::size_t OnsetDetector::refine(double floor_power) const {
     if (s > best) best = s, best_t = i;
   }
   return static_cast<std::size_t>(best_t);
+}
+
+std::size_t OnsetDetector::jump_from_plateau(std::size_t start, double floor_power) const {
+  const auto w = static_cast<std::size_t>(std::lround(kPlateauS * config_.sample_rate));
+  if (floor_powers_.empty() || start + w >= recent_.size()) return 0;
+  double plateau = 0;
+  for (std::size_t i = start; i < start + w; ++i) plateau += double(recent_[i]) * recent_[i];
+  plateau /= static_cast<double>(w);
+  std::vector<double> history(floor_powers_.begin(), floor_powers_.end());
+  const auto k = static_cast<std::size_t>(kBackgroundBurstPercentile * static_cast<double>(history.size() - 1));
+  std::nth_element(history.begin(), history.begin() + static_cast<long>(k), history.end());
+  if (plateau > history[k]) return 0;
+  // Emergence over the plateau: what the background's emergence level adds on top of it.
+  const double k_emerge = std::pow(10.0, config_.emerge_db / 10.0);
+  const std::size_t jump = refine((plateau + k_emerge * floor_power) / (1.0 + k_emerge));
+  return jump > start + w / 2 ? jump : 0;
 }
 
 void OnsetDetector::process_frame() {
@@ -141,13 +162,15 @@ void OnsetDetector::process_frame() {
     const auto window = static_cast<std::size_t>(std::lround(config_.rise_window_s * config_.sample_rate));
     std::size_t start = buf_origin + refine(floor_power);
     bool sudden = frame_start <= start + window;
+    const bool from_floor = sudden;
     if (!sudden && level - quietest >= config_.rise_db) {
       // Where the sound left the level it jumped from.
       start = buf_origin + refine(std::max(floor_power, std::pow(10.0, quietest / 10.0)));
       sudden = true;
     }
     if (sudden) {
-      found_.push_back({start, seen_, level, floor});
+      const std::size_t jump = from_floor ? jump_from_plateau(start - buf_origin, floor_power) : 0;
+      found_.push_back({.sample = start, .trigger_sample = seen_, .jump_sample = jump > 0 ? buf_origin + jump : 0, .level_dbfs = level, .floor_dbfs = floor});
       have_triggered_ = true;
       refractory_until_ = start + static_cast<std::size_t>(config_.refractory_s * config_.sample_rate);
     }

@@ -3,6 +3,9 @@
 // needs the sound's own level (frame power minus the mean floor power) above an absolute
 // threshold AND a rise of ≥ rise_db within rise_window_s. The onset time is then refined to
 // the sample where the 1 ms power envelope emerges from the floor (a change-point search).
+// When the sound's first 10 ms are no louder than the background's own loudest moments, the
+// start may be a background burst the sound landed on: the detector then also reports where
+// the level jumps from that plateau, and the caller (which has all four mics) decides.
 #pragma once
 #include <cstddef>
 #include <deque>
@@ -33,6 +36,10 @@ OnsetConfig apply_sensitivity(OnsetConfig config, double sensitivity);
 struct Onset {
   std::size_t sample = 0;    // index since the first sample pushed
   std::size_t trigger_sample = 0;  // end of the frame that triggered (the decision time)
+  // Where the level jumps from a background-like plateau that starts at `sample` (0: none);
+  // `sample` < jump_sample < trigger_sample. SoundWatcher keeps `sample` unless the plateau
+  // comes from another direction than the sound after the jump.
+  std::size_t jump_sample = 0;
   double level_dbfs = 0;     // level of the triggering frame
   double floor_dbfs = 0;     // noise floor (low percentile) at the time
 };
@@ -54,7 +61,9 @@ class OnsetDetector {
 
  private:
   void process_frame();
-  std::size_t refine(double floor_power) const;  // index into recent_
+  std::size_t refine(double background_power) const;  // index into recent_
+  // The jump from the plateau at recent_[start...] if that plateau is background-like, else 0.
+  std::size_t jump_from_plateau(std::size_t start, double floor_power) const;
 
   OnsetConfig config_;
   std::size_t frame_len_ = 80;

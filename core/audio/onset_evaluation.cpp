@@ -29,6 +29,21 @@ void scale_to_dbfs(std::vector<float>& x, double dbfs) {
   for (auto& v : x) v = static_cast<float>(v * g);
 }
 
+// A room adds its reverberation to the direct sound (≈ +6 dB at RT60 0.4 s): the background
+// is set back to its level at the mics, as a sound level meter in the room would read it.
+void relevel(AudioClip& four, double dbfs) {
+  double p = 0;
+  std::size_t n = 0;
+  for (const auto& ch : four.channels) {
+    for (float v : ch) p += double(v) * v;
+    n += ch.size();
+  }
+  if (n == 0 || p <= 0) return;
+  const auto g = static_cast<float>(std::pow(10.0, dbfs / 20.0) / std::sqrt(p / static_cast<double>(n)));
+  for (auto& ch : four.channels)
+    for (auto& v : ch) v *= g;
+}
+
 // Renders a long mono signal in overlapping chunks (the simulator's FFT size is bounded).
 AudioClip render_long(const std::vector<float>& mono, int rate, const MicArray& mics, RenderOptions o) {
   const std::size_t chunk = static_cast<std::size_t>(rate) * 30, overlap = 256;
@@ -152,6 +167,14 @@ OnsetEvalResult evaluate_onsets(const std::vector<DatasetClip>& clips, const std
     c.truth_s = static_cast<double>(truth) / rate;
     const std::size_t loud = loud_onset_sample(x, rate, o.background_dbfs, o.loud_db, o.loud_db, 0.0);
     c.attack_ms = 1000.0 * (static_cast<double>(loud) - static_cast<double>(truth)) / rate;
+    std::size_t earliest = truth, latest = truth;
+    for (const double emerge : {o.emerge_db - 1, o.emerge_db, o.emerge_db + 1})
+      for (const double gap_ms : {0.5, 1.0, 2.0, 3.0}) {
+        const std::size_t t = loud_onset_sample(x, rate, o.background_dbfs, o.loud_db, std::max(0.0, emerge), gap_ms / 1000.0);
+        earliest = std::min(earliest, t);
+        latest = std::max(latest, t);
+      }
+    c.truth_spread_ms = 1000.0 * static_cast<double>(latest - earliest) / rate;
 
     std::vector<float> mono(lead, 0.0f);
     mono.insert(mono.end(), x.begin(), x.end());
@@ -167,7 +190,8 @@ OnsetEvalResult evaluate_onsets(const std::vector<DatasetClip>& clips, const std
     rb.rt60_s = o.rt60_s;
     const auto& bg = backgrounds[rng() % backgrounds.size()];
     const std::size_t offset = rng() % bg.size();
-    const AudioClip background = render_from_direction(loop_to(bg, mono.size(), offset, rate), rate, settings.mics, rb);
+    AudioClip background = render_from_direction(loop_to(bg, mono.size(), offset, rate), rate, settings.mics, rb);
+    relevel(background, o.background_dbfs);
     add_into(stream, background);
 
     SoundWatcher watcher(settings.watcher, settings.mics);
@@ -204,6 +228,7 @@ OnsetEvalResult evaluate_onsets(const std::vector<DatasetClip>& clips, const std
       rb.azimuth_deg = az(rng);
       rb.rt60_s = o.rt60_s;
       AudioClip stream = render_long(loop_to(bg, n, 0, rate), rate, settings.mics, rb);
+      relevel(stream, o.background_dbfs);
       RenderOptions rf;
       rf.noise_dbfs = o.fan_dbfs;
       rf.seed = rng();

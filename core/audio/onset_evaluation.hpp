@@ -5,8 +5,9 @@
 // Placement: each clip is scaled so its loudest 5 ms frame is `rise` dB (uniform in
 // [min_rise_db, max_rise_db]) above `background_dbfs`, preceded by `lead_s` of background and
 // followed by `tail_s`, rendered onto the four mics from a random azimuth. The background is
-// one `_background` recording (its recorded part, looped with crossfades, RMS scaled to
-// `background_dbfs`) from another random azimuth, plus generated fan noise at `fan_dbfs` per mic.
+// one `_background` recording (its recorded part, looped with crossfades) from another random
+// azimuth, its RMS at the mics (after the room, if any) set to `background_dbfs`, plus
+// generated fan noise at `fan_dbfs` per mic.
 // Truth: `loud_onset_sample` on the scaled clean clip (see clip_dataset.hpp) — the detector
 // plays no part in it.
 #pragma once
@@ -44,6 +45,10 @@ struct OnsetClipResult {
   double rise_db = 0;         // clip peak above the background
   double truth_s = 0;         // true onset, seconds into the clip
   double attack_ms = 0;       // clean clip: from the true onset to its first loud 5 ms frame
+  // How well the clip has one onset: the spread (max − min) of the truth when its two free
+  // choices vary around their defaults — emergence level ±1 dB, dip tolerance 0.5–3 ms.
+  // A soft or fragmented start moves with them; a clean attack does not.
+  double truth_spread_ms = 0;
   bool detected = false;      // a LoudSound from 50 ms before the clip on
   double error_ms = 0;        // detected onset − truth (first LoudSound), if detected
   double level_dbfs = 0;      // detector level of that onset

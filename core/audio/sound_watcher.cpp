@@ -12,6 +12,11 @@ DoaConfig with_window(DoaConfig c, double window_s) {
   return c;
 }
 
+// Two confident directions further apart than this are two sources (the early DOA's median
+// error is ≈ 2°, its p90 ≈ 20° with the unconfident estimates included).
+constexpr double kAnotherSourceDeg = 20.0;
+constexpr double kConfidentDoa = 0.6;
+
 OnsetConfig onset_for(const WatcherConfig& c) {
   OnsetConfig o = c.onset;
   o.sample_rate = c.sample_rate;
@@ -66,6 +71,23 @@ AudioClip SoundWatcher::extract(std::size_t begin, std::size_t end) const {
   return c;
 }
 
+bool SoundWatcher::plateau_is_another_source(const Onset& onset) const {
+  const auto early = static_cast<std::size_t>(config_.doa_early_window_s * config_.sample_rate);
+  const auto doa_back = static_cast<std::size_t>((config_.doa.noise_window_s + config_.doa.pre_onset_s + 0.05) * config_.sample_rate);
+  const std::size_t from = std::max(onset.sample > doa_back ? onset.sample - doa_back : 0, ring_start_);
+  if (onset.sample < from) return false;
+  const AudioClip span = extract(from, onset.jump_sample + early);
+  const std::size_t plateau = onset.sample - from, jump = onset.jump_sample - from;
+  try {
+    const DoaResult before = early_doa_.estimate_span(span, plateau, jump, plateau);
+    const DoaResult after = early_doa_.estimate_span(span, jump, jump + early, jump);
+    const double apart = std::abs(std::remainder(before.azimuth_deg - after.azimuth_deg, 360.0));
+    return before.confidence >= kConfidentDoa && after.confidence >= kConfidentDoa && apart > kAnotherSourceDeg;
+  } catch (const AudioError&) {
+    return false;  // too short to localise: keep the earlier start
+  }
+}
+
 std::vector<WatcherEvent> SoundWatcher::push(double block_start_time_s, const AudioClip& block) {
   if (block.channel_count() != 4) throw AudioError("watcher: need 4-channel blocks, got " + std::to_string(block.channel_count()));
   check_clip(block, "watcher block");
@@ -101,6 +123,11 @@ std::vector<WatcherEvent> SoundWatcher::push(double block_start_time_s, const Au
   const auto doa_back = static_cast<std::size_t>((config_.doa.noise_window_s + config_.doa.pre_onset_s + 0.05) * config_.sample_rate);
   const auto full_win = static_cast<std::size_t>(config_.doa.window_s * config_.sample_rate);
   for (auto& p : pending_) {
+    if (!p.announced && p.onset.jump_sample > p.onset.sample) {
+      if (total_ < p.onset.jump_sample + early) continue;  // both directions need their audio
+      if (plateau_is_another_source(p.onset)) p.onset.sample = p.onset.jump_sample;
+      p.onset.jump_sample = 0;
+    }
     const std::size_t s0 = p.onset.sample;
     if (!p.announced && total_ >= s0 + early) {
       const std::size_t from = s0 > doa_back ? s0 - doa_back : 0;

@@ -68,6 +68,9 @@ class SoundWatcher {
   };
   double time_of(std::size_t sample) const { return origin_time_s_ + static_cast<double>(sample) / config_.sample_rate; }
   AudioClip extract(std::size_t begin, std::size_t end) const;  // absolute sample indices
+  // Whether the plateau [onset.sample, onset.jump_sample) comes from another direction than
+  // the sound after the jump (then it was background that the sound landed on).
+  bool plateau_is_another_source(const Onset& onset) const;
 
   WatcherConfig config_;
   MicArray mics_;

@@ -45,10 +45,10 @@ double quantile(std::vector<double> v, double q) {
 void write_per_clip(const std::string& file, const OnsetEvalResult& r, double tolerance_ms) {
   std::ofstream out(file);
   if (!out) throw std::runtime_error("cannot write " + file);
-  out << "file,label,rise_db,truth_s,attack_ms,detected,error_ms,level_dbfs,hit,clip_db_between,background_db_between\n";
+  out << "file,label,rise_db,truth_s,truth_spread_ms,attack_ms,detected,error_ms,level_dbfs,hit,clip_db_between,background_db_between\n";
   const double nan = std::nan("");
   for (const auto& c : r.clips)
-    out << c.path.filename().string() << ',' << c.label << ',' << c.rise_db << ',' << c.truth_s << ',' << c.attack_ms << ','
+    out << c.path.filename().string() << ',' << c.label << ',' << c.rise_db << ',' << c.truth_s << ',' << c.truth_spread_ms << ',' << c.attack_ms << ','
         << c.detected << ',' << (c.detected ? c.error_ms : nan) << ',' << c.level_dbfs << ',' << c.hit(tolerance_ms) << ','
         << (c.detected ? c.clip_db_between : nan) << ',' << (c.detected ? c.background_db_between : nan) << '\n';
 }
@@ -76,6 +76,12 @@ void print_miss_causes(const OnsetEvalResult& r, const OnsetEvalOptions& e) {
             << " early on a quieter start of the same clip (the clip is above the emergence level in between, the truth split it off at a dip); "
             << early_background << " early on a background burst (louder than the clip in between); " << early_other << " early otherwise; " << late
             << " late (their attack, truth to first loud frame: median " << quantile(late_attack, 0.5) << " ms)\n";
+  const double spread = e.tolerance_ms / 2;
+  const auto defined = std::count_if(r.clips.begin(), r.clips.end(), [&](const auto& c) { return c.truth_spread_ms <= spread; });
+  const auto defined_hits = std::count_if(r.clips.begin(), r.clips.end(), [&](const auto& c) { return c.truth_spread_ms <= spread && c.hit(e.tolerance_ms); });
+  std::cout << "clips whose truth moves ≤ " << spread << " ms with the emergence level ±1 dB and dip tolerance 0.5–3 ms: " << defined_hits << " of "
+            << defined << " within ±" << e.tolerance_ms << " ms (the other " << r.clips.size() - static_cast<std::size_t>(defined)
+            << " have no onset defined that closely)\n";
   for (double attack : {10.0, 20.0, 50.0}) {
     const auto n = std::count_if(r.clips.begin(), r.clips.end(), [&](const auto& c) { return c.attack_ms <= attack; });
     const auto hits = std::count_if(r.clips.begin(), r.clips.end(), [&](const auto& c) { return c.attack_ms <= attack && c.hit(e.tolerance_ms); });

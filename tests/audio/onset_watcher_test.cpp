@@ -10,6 +10,7 @@
 #include "core/audio/noise_suppressor.hpp"
 #include "core/audio/onset_detector.hpp"
 #include "core/audio/sound_watcher.hpp"
+#include "core/audio/watcher_replay.hpp"
 
 using namespace startle::audio;
 
@@ -223,6 +224,74 @@ TEST(SoundWatcher, LoudSoundThenCapturedClip) {
   // The clip is the stream itself: its first sample is the stream sample at clip_start_s.
   const auto first = static_cast<std::size_t>(std::lround((c.clip_start_s - t_start) * 16000));
   EXPECT_EQ(c.clip.channels[2][0], four.channels[2][first]);
+}
+
+namespace {
+
+// A background at −60 dBFS with 0.1 s bursts 10 dB louder at 1 s and 2 s (a talker's syllables)
+// from `background_az`; a third burst at 3 s, and 25 ms into it a loud sound from `sound_az`.
+struct BurstScene {
+  static constexpr std::size_t plateau = 48000, sound = 48000 + 400;
+  AudioClip four;
+  std::vector<float> mono_mix;  // per-sample RMS over the mics, what the detector sees
+};
+
+BurstScene burst_scene(double background_az, double sound_az) {
+  const MicArray mics = MicArray::nao_default();
+  const std::size_t n = 16000 * 4;
+  auto background = noise(n, db_to_amp(-60), 21);
+  for (const std::size_t at : {16000UL, 32000UL, BurstScene::plateau}) {
+    const auto burst = noise(1600, db_to_amp(-50), static_cast<unsigned>(at));
+    for (std::size_t i = 0; i < burst.size(); ++i) background[at + i] += burst[i];
+  }
+  std::vector<float> loud(n, 0.0f);
+  const auto b = noise(n - BurstScene::sound, db_to_amp(-25), 22);
+  for (std::size_t i = BurstScene::sound; i < n; ++i) loud[i] = b[i - BurstScene::sound];
+  RenderOptions rb, rs;
+  rb.azimuth_deg = background_az;
+  rs.azimuth_deg = sound_az;
+  BurstScene out;
+  out.four = render_from_direction(background, 16000, mics, rb);
+  const AudioClip s = render_from_direction(loud, 16000, mics, rs);
+  out.mono_mix.resize(n);
+  for (std::size_t m = 0; m < 4; ++m)
+    for (std::size_t i = 0; i < n; ++i) out.four.channels[m][i] += s.channels[m][i];
+  for (std::size_t i = 0; i < n; ++i) {
+    double p = 0;
+    for (const auto& ch : out.four.channels) p += double(ch[i]) * ch[i];
+    out.mono_mix[i] = static_cast<float>(std::sqrt(p / 4));
+  }
+  return out;
+}
+
+double first_loud_sound_t0(const AudioClip& four) {
+  SoundWatcher w(WatcherConfig{}, MicArray::nao_default());
+  for (const auto& ev : replay_through_watcher(w, four, 160).events)
+    if (const auto* l = std::get_if<LoudSound>(&ev.event)) return l->t0_s;
+  return -1;
+}
+
+}  // namespace
+
+// The detector starts the sound at the burst it landed on (a plateau as loud as the
+// background's own bursts) and reports the jump; a burst out of a quiet floor has none.
+TEST(OnsetDetector, ReportsTheJumpFromABackgroundLikePlateau) {
+  const BurstScene bursts = burst_scene(20, -60);
+  OnsetDetector d(apply_sensitivity(OnsetConfig{}, 0.5));
+  const auto found = d.push(bursts.mono_mix);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_NEAR(static_cast<double>(found[0].sample), static_cast<double>(BurstScene::plateau), 16);
+  EXPECT_NEAR(static_cast<double>(found[0].jump_sample), static_cast<double>(BurstScene::sound), 16);
+  OnsetDetector quiet(apply_sensitivity(OnsetConfig{}, 0.5));
+  const auto clean = quiet.push(scene(64000, 48000, 3));
+  ASSERT_EQ(clean.size(), 1u);
+  EXPECT_EQ(clean[0].jump_sample, 0u);
+}
+
+// The watcher moves the onset to the jump only when the plateau comes from elsewhere.
+TEST(SoundWatcher, OnsetSkipsABurstFromAnotherDirection) {
+  EXPECT_NEAR(first_loud_sound_t0(burst_scene(20, -60).four), BurstScene::sound / 16000.0, 0.001);
+  EXPECT_NEAR(first_loud_sound_t0(burst_scene(20, 20).four), BurstScene::plateau / 16000.0, 0.001);
 }
 
 TEST(SoundWatcher, BadBlocksAndGaps) {
