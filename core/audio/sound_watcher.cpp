@@ -17,6 +17,11 @@ DoaConfig with_window(DoaConfig c, double window_s) {
 constexpr double kAnotherSourceDeg = 20.0;
 constexpr double kConfidentDoa = 0.6;
 
+// Audio the DOA needs before an onset: its noise window, its pre-onset margin and 50 ms slack.
+double doa_back_s(const WatcherConfig& c) { return c.doa.noise_window_s + c.doa.pre_onset_s + 0.05; }
+std::size_t doa_back_frames(const WatcherConfig& c) { return static_cast<std::size_t>(doa_back_s(c) * c.sample_rate); }
+std::size_t early_frames(const WatcherConfig& c) { return static_cast<std::size_t>(c.doa_early_window_s * c.sample_rate); }
+
 OnsetConfig onset_for(const WatcherConfig& c) {
   OnsetConfig o = c.onset;
   o.sample_rate = c.sample_rate;
@@ -36,8 +41,7 @@ SoundWatcher::SoundWatcher(const WatcherConfig& config, const MicArray& mics)
   if (!(config.doa_early_window_s >= 0.005 && config.doa_early_window_s <= config.post_onset_s))
     throw AudioError("watcher: doa_early_window_s must be in [5 ms, post_onset_s]");
   if (!(config.max_gap_s > 0)) throw AudioError("watcher: max_gap_s must be positive");
-  const double doa_back = config.doa.noise_window_s + config.doa.pre_onset_s + 0.05;
-  const double back = std::max(config.pre_roll_s, doa_back);
+  const double back = std::max(config.pre_roll_s, doa_back_s(config));
   const double fwd = std::max({config.post_onset_s, config.doa.window_s, config.doa_early_window_s});
   capacity_ = static_cast<std::size_t>((back + fwd + 0.5) * config.sample_rate);
 }
@@ -72,8 +76,7 @@ AudioClip SoundWatcher::extract(std::size_t begin, std::size_t end) const {
 }
 
 bool SoundWatcher::plateau_is_another_source(const Onset& onset) const {
-  const auto early = static_cast<std::size_t>(config_.doa_early_window_s * config_.sample_rate);
-  const auto doa_back = static_cast<std::size_t>((config_.doa.noise_window_s + config_.doa.pre_onset_s + 0.05) * config_.sample_rate);
+  const std::size_t doa_back = doa_back_frames(config_), early = early_frames(config_);
   const std::size_t from = std::max(onset.sample > doa_back ? onset.sample - doa_back : 0, ring_start_);
   if (onset.sample < from) return false;
   const AudioClip span = extract(from, onset.jump_sample + early);
@@ -81,8 +84,8 @@ bool SoundWatcher::plateau_is_another_source(const Onset& onset) const {
   try {
     const DoaResult before = early_doa_.estimate_span(span, plateau, jump, plateau);
     const DoaResult after = early_doa_.estimate_span(span, jump, jump + early, jump);
-    const double apart = std::abs(std::remainder(before.azimuth_deg - after.azimuth_deg, 360.0));
-    return before.confidence >= kConfidentDoa && after.confidence >= kConfidentDoa && apart > kAnotherSourceDeg;
+    return before.confidence >= kConfidentDoa && after.confidence >= kConfidentDoa &&
+           azimuth_error_deg(before.azimuth_deg, after.azimuth_deg) > kAnotherSourceDeg;
   } catch (const AudioError&) {
     return false;  // too short to localise: keep the earlier start
   }
@@ -117,10 +120,10 @@ std::vector<WatcherEvent> SoundWatcher::push(double block_start_time_s, const Au
   total_ += block.frames();
   for (const Onset& o : detector_.push(mix)) pending_.push_back({o, false});
 
-  const auto early = static_cast<std::size_t>(config_.doa_early_window_s * config_.sample_rate);
+  const std::size_t early = early_frames(config_);
   const auto post = static_cast<std::size_t>(config_.post_onset_s * config_.sample_rate);
   const auto pre = static_cast<std::size_t>(config_.pre_roll_s * config_.sample_rate);
-  const auto doa_back = static_cast<std::size_t>((config_.doa.noise_window_s + config_.doa.pre_onset_s + 0.05) * config_.sample_rate);
+  const std::size_t doa_back = doa_back_frames(config_);
   const auto full_win = static_cast<std::size_t>(config_.doa.window_s * config_.sample_rate);
   for (auto& p : pending_) {
     if (!p.announced && p.onset.jump_sample > p.onset.sample) {
