@@ -181,17 +181,23 @@ pipeline::TrialEvent live_frame(std::shared_ptr<const std::vector<std::uint8_t>>
 
 TEST(Stream, StaleFramesAreDroppedButEventsNeverAre) {
   ServerFixture f("stream-drop");
-  auto ws = f.ws();
+  // A 4 KB receive buffer keeps the TCP window small, so the kernel holds only the server's
+  // send buffer (at most a few MB) while the client is not reading.
+  auto ws = std::make_unique<WsClient>("127.0.0.1", f.app->port(), "/ws", std::map<std::string, std::string>{}, 30s,
+                                       4096);
   ws->send_json({{"type", "subscribe"}, {"topics", {"frames", "state"}}});
   ASSERT_TRUE(ws->read_type("subscribed"));
-  // 100 KB frames: far more than the socket buffers hold while the client is not reading.
+  // 300 frames of 100 KB (30 MB): far more than the socket buffers hold. Each publish is
+  // flushed so that every frame reaches the session's queue; otherwise a busy machine lets the
+  // bus coalesce them first, the few that get through fit in the buffers and the session
+  // never has to drop one.
   auto big = std::make_shared<const std::vector<std::uint8_t>>(100 * 1024, std::uint8_t{0x42});
   constexpr int kFrames = 300, kEvents = 30;
   for (int i = 0; i < kFrames; ++i) {
     f.bus.publish(live_frame(big));
     if (i % (kFrames / kEvents) == 0) f.bus.publish(pipeline::make_event("state", "", 0, {{"n", i / (kFrames / kEvents)}}));
+    f.bus.flush();
   }
-  f.bus.flush();
   std::this_thread::sleep_for(300ms);  // the client is not reading meanwhile
   int frames = 0, events = 0;
   std::uint64_t last_frame = 0;
@@ -212,7 +218,7 @@ TEST(Stream, StaleFramesAreDroppedButEventsNeverAre) {
   EXPECT_LT(frames, kFrames);
   auto stats = f.http->get("/api/clients").json();
   ASSERT_EQ(stats["clients"].size(), 1u);
-  EXPECT_GT(stats["clients"][0]["dropped_stale"].get<int>(), 0);
+  EXPECT_GT(stats["clients"][0]["dropped_stale"].get<int>(), 0) << stats.dump();
 }
 
 TEST(Stream, ClientRateCapAppliesToLiveFrames) {
