@@ -45,6 +45,11 @@ struct ServerFixture {
   std::unique_ptr<WsClient> ws(const std::map<std::string, std::string>& headers = {}, const std::string& target = "/ws") {
     return std::make_unique<WsClient>("127.0.0.1", app->port(), target, headers);
   }
+  // A client whose tiny TCP window makes the server's writes block as soon as it stops reading.
+  std::unique_ptr<WsClient> ws_with_small_window() {
+    return std::make_unique<WsClient>("127.0.0.1", app->port(), "/ws", std::map<std::string, std::string>{},
+                                      std::chrono::seconds(30), 4096);
+  }
   std::string token() const { return app->token(); }
 
   std::filesystem::path dir;

@@ -181,10 +181,9 @@ pipeline::TrialEvent live_frame(std::shared_ptr<const std::vector<std::uint8_t>>
 
 TEST(Stream, StaleFramesAreDroppedButEventsNeverAre) {
   ServerFixture f("stream-drop");
-  // A 4 KB receive buffer keeps the TCP window small, so the kernel holds only the server's
-  // send buffer (at most a few MB) while the client is not reading.
-  auto ws = std::make_unique<WsClient>("127.0.0.1", f.app->port(), "/ws", std::map<std::string, std::string>{}, 30s,
-                                       4096);
+  // The small window means the kernel holds only the server's send buffer (at most a few MB)
+  // while the client is not reading.
+  auto ws = f.ws_with_small_window();
   ws->send_json({{"type", "subscribe"}, {"topics", {"frames", "state"}}});
   ASSERT_TRUE(ws->read_type("subscribed"));
   // 300 frames of 100 KB (30 MB): far more than the socket buffers hold. Each publish is
@@ -253,8 +252,7 @@ TEST(Stream, AClientThatStopsReadingLosesFramesThenIsDisconnectedOthersKeepTheir
   ServerFixture f("stream-slow", {{"ws", {{"max_queued_frames", 32}, {"max_queued_events", 5000},
                                           {"max_queued_event_bytes", 64 << 20}, {"event_write_timeout_ms", 1000},
                                           {"ping_interval_ms", 100}}}});
-  auto stalled = std::make_unique<WsClient>("127.0.0.1", f.app->port(), "/ws", std::map<std::string, std::string>{},
-                                            30s, 4096);
+  auto stalled = f.ws_with_small_window();
   auto good = f.ws();
   for (auto* c : {stalled.get(), good.get()}) {
     c->send_json({{"type", "subscribe"}, {"topics", {"frames", "state"}}});
