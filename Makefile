@@ -13,7 +13,7 @@ BUILD_DIR ?= build
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo
 endif
 
-.PHONY: all setup configure build web run test clean
+.PHONY: all setup configure build web run test clean fuzz fuzz-build
 
 all: build
 
@@ -38,5 +38,16 @@ test: setup build web
 	cd $(BUILD_DIR) && ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
 		ctest --output-on-failure -j $(JOBS) --timeout 900
 
+# libFuzzer targets (tests/fuzz, see its README): a separate clang build in build-fuzz/; each
+# target runs FUZZ_SECONDS on a scratch copy of its seed corpus; non-zero exit on any finding.
+FUZZ_SECONDS ?= 600
+FUZZ_BUILD_DIR ?= build-fuzz
+fuzz-build:
+	nice -n 10 cmake -S tests/fuzz -B $(FUZZ_BUILD_DIR) -DCMAKE_CXX_COMPILER=clang++
+	nice -n 10 cmake --build $(FUZZ_BUILD_DIR) -j $(JOBS)
+
+fuzz: setup fuzz-build
+	FUZZ_SECONDS=$(FUZZ_SECONDS) FUZZ_BUILD_DIR=$(FUZZ_BUILD_DIR) FUZZ_JOBS=$(JOBS) tests/fuzz/run.sh
+
 clean:
-	rm -rf build build-ci
+	rm -rf build build-ci build-fuzz

@@ -13,6 +13,8 @@ APT_PACKAGES=(
   libeigen3-dev libopencv-dev libboost1.81-dev nlohmann-json3-dev libsqlite3-dev sqlite3
   libsndfile1-dev libfftw3-dev libsamplerate0-dev libcli11-dev libspdlog-dev
   libgtest-dev libbenchmark-dev
+  # libFuzzer targets (make fuzz, tests/fuzz): clang, its fuzzer/sanitizer runtimes, llvm-symbolizer
+  clang libclang-rt-14-dev llvm
   espeak-ng ffmpeg chromium darknet
   python3 python3-onnx python3-numpy
   # real recorded sounds for the default scenarios (read in place; see config/scenarios/*.json)

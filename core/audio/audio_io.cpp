@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
 
 namespace startle::audio {
@@ -54,7 +55,8 @@ sf_count_t mem_tell(void* user) { return static_cast<MemoryFile*>(user)->pos; }
 SF_VIRTUAL_IO memory_io() { return SF_VIRTUAL_IO{mem_length, mem_seek, mem_read, mem_write, mem_tell}; }
 
 // Reads every frame in chunks, so a lying header (10^9 frames) never drives an allocation.
-AudioClip read_all(SNDFILE* file, const SF_INFO& info, const std::string& origin) {
+AudioClip read_all(SNDFILE* file, const SF_INFO& info, const std::string& origin,
+                   std::size_t max_frames = std::numeric_limits<std::size_t>::max()) {
   if (info.channels <= 0 || info.channels > kMaxChannels)
     throw AudioError(origin + ": unsupported channel count " + std::to_string(info.channels));
   if (info.samplerate <= 0 || info.samplerate > kMaxSampleRate)
@@ -73,6 +75,9 @@ AudioClip read_all(SNDFILE* file, const SF_INFO& info, const std::string& origin
     if (got < 0) throw AudioError(origin + ": read failed: " + sf_strerror(file));
     if (got == 0) break;
     total += static_cast<std::size_t>(got) * n_ch;
+    if (total / n_ch > max_frames)
+      throw AudioError(origin + ": audio longer than the header says or than the limit (" + std::to_string(max_frames) +
+                       " frames)");
     if (total > kMaxTotalSamples)
       throw AudioError(origin + ": audio too long (more than " + std::to_string(kMaxTotalSamples) + " samples)");
     for (std::size_t c = 0; c < n_ch; ++c) {
@@ -153,6 +158,59 @@ AudioClip decode_audio(const std::string& bytes) {
   SndfilePtr file(sf_open_virtual(&io, SFM_READ, &info, &mem));
   if (!file) throw AudioError(origin + ": cannot decode audio: " + sf_strerror(nullptr));
   return read_all(file.get(), info, origin);
+}
+
+AudioClip decode_upload(const std::string& bytes, const UploadLimits& limits) {
+  const std::string origin = "uploaded sound";
+  if (bytes.empty()) throw AudioError(origin + ": empty");
+  MemoryFile mem{bytes, 0};
+  SF_VIRTUAL_IO io = memory_io();
+  SF_INFO info{};
+  SndfilePtr file(sf_open_virtual(&io, SFM_READ, &info, &mem));
+  if (!file)
+    throw AudioError(origin + ": not a WAV, FLAC or OGG file libsndfile can decode (" + sf_strerror(nullptr) + ")");
+  // Everything below is decided from the header, before a single sample is decoded.
+  if (info.channels <= 0 || info.channels > kMaxChannels)
+    throw AudioError(origin + ": the header gives " + std::to_string(info.channels) + " channels (1.." +
+                     std::to_string(kMaxChannels) + " accepted)");
+  if (info.samplerate < limits.min_sample_rate || info.samplerate > limits.max_sample_rate)
+    throw AudioError(origin + ": the header gives a sample rate of " + std::to_string(info.samplerate) + " Hz (" +
+                     std::to_string(limits.min_sample_rate) + ".." + std::to_string(limits.max_sample_rate) +
+                     " Hz accepted)");
+  const double max_frames_d = limits.max_seconds * info.samplerate;
+  // libsndfile reports SF_COUNT_MAX when a stream does not say its length; then the limit is
+  // enforced while decoding instead.
+  const bool length_known = info.frames > 0 && info.frames < std::numeric_limits<sf_count_t>::max() / 2;
+  if (length_known && static_cast<double>(info.frames) > max_frames_d)
+    throw AudioError(origin + ": " + std::to_string(static_cast<double>(info.frames) / info.samplerate) +
+                     " s long; the limit is " + std::to_string(limits.max_seconds) + " s");
+  const int major = info.format & SF_FORMAT_TYPEMASK;
+  const int bytes_per_sample = [&] {
+    if (major == SF_FORMAT_FLAC || major == SF_FORMAT_OGG || major == SF_FORMAT_MPEG) return 0;  // compressed
+    switch (info.format & SF_FORMAT_SUBMASK) {
+      case SF_FORMAT_PCM_S8: case SF_FORMAT_PCM_U8: return 1;
+      case SF_FORMAT_PCM_16: return 2;
+      case SF_FORMAT_PCM_24: return 3;
+      case SF_FORMAT_PCM_32: case SF_FORMAT_FLOAT: return 4;
+      case SF_FORMAT_DOUBLE: return 8;
+      default: return 0;
+    }
+  }();
+  if (length_known && bytes_per_sample > 0) {
+    // Uncompressed PCM: the claimed length must fit in the bytes we were given.
+    const double claimed = static_cast<double>(info.frames) * info.channels * bytes_per_sample;
+    if (claimed > static_cast<double>(bytes.size()))
+      throw AudioError(origin + ": the header claims " + std::to_string(info.frames) + " frames (" +
+                       std::to_string(static_cast<long long>(claimed)) + " bytes) but the file has only " +
+                       std::to_string(bytes.size()) + " bytes");
+  }
+  const auto max_frames = static_cast<std::size_t>(
+      length_known ? std::min<double>(static_cast<double>(info.frames) * 1.01 + 4096, max_frames_d) : max_frames_d);
+  AudioClip clip = read_all(file.get(), info, origin, max_frames);
+  if (length_known && static_cast<double>(clip.frames()) < 0.99 * static_cast<double>(info.frames))
+    throw AudioError(origin + ": the header claims " + std::to_string(info.frames) + " frames but only " +
+                     std::to_string(clip.frames()) + " could be decoded (truncated or corrupt file)");
+  return clip;
 }
 
 void write_wav(const std::filesystem::path& path, const AudioClip& clip, SampleFormat format) {

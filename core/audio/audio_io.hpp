@@ -20,6 +20,17 @@ AudioClip read_audio(const std::filesystem::path& path);
 // The same, from the bytes of a file (e.g. an HTTP upload or a WebSocket message).
 AudioClip decode_audio(const std::string& bytes);
 
+// What an uploaded sound may be. Checked from the file's header before decoding, so a file
+// that claims an hour of audio costs nothing; a header that lies (more frames than the bytes
+// hold, or fewer than decode) is refused too.
+struct UploadLimits {
+  double max_seconds = 30;
+  int min_sample_rate = 4000;
+  int max_sample_rate = 192000;
+};
+// decode_audio for untrusted uploads: an AudioError names what is wrong with the file.
+AudioClip decode_upload(const std::string& bytes, const UploadLimits& limits);
+
 void write_wav(const std::filesystem::path& path, const AudioClip& clip, SampleFormat format = SampleFormat::pcm16);
 // Container chosen by extension: .wav, .flac (16-bit), .ogg (Vorbis).
 void write_audio(const std::filesystem::path& path, const AudioClip& clip);

@@ -99,11 +99,32 @@ void apply_override(json& document, const std::string& assignment) {
   (*node)[keys.back()] = value;
 }
 
+namespace {
+
+bool has_key(const json& document, const char* section, const char* key) {
+  return document.contains(section) && document[section].is_object() && document[section].contains(key);
+}
+
+// What a server writes goes under server.data_dir unless the config says otherwise, so that two
+// servers with their own data dirs never share (or overwrite) each other's files.
+void derive_data_paths(const json& document, json& root) {
+  if (!root.contains("server") || !root["server"].contains("data_dir")) return;
+  const fs::path data_dir = root["server"]["data_dir"].get<std::string>();
+  if (root.contains("pipeline") && !has_key(document, "pipeline", "clip_dir"))
+    root["pipeline"]["clip_dir"] = (data_dir / "clips").string();
+  if (root.contains("sim") && !has_key(document, "sim", "speech_dir"))
+    root["sim"]["speech_dir"] = (data_dir / "speech").string();
+}
+
+}  // namespace
+
 Config validate_config(const json& document, const std::string& origin, const fs::path& path_base,
                        const fs::path& schema_dir) {
   const json schema = load_schema(schema_dir);
   ValidationContext ctx{origin, path_base, schema_dir.parent_path()};
-  return Config{fs::path(origin), validate(document, schema, ctx)};
+  json root = validate(document, schema, ctx);
+  derive_data_paths(document, root);
+  return Config{fs::path(origin), std::move(root)};
 }
 
 Config load_config(const fs::path& file, const std::vector<std::string>& overrides, const fs::path& schema_dir) {

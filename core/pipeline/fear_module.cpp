@@ -53,6 +53,14 @@ std::string write_clip_wav(const std::filesystem::path& dir, const std::string& 
 }
 }  // namespace
 
+std::uint64_t random_seed() {
+  static std::mutex m;  // std::random_device is not guaranteed to be thread-safe
+  static std::random_device device;
+  std::lock_guard lock(m);
+  const std::uint64_t hi = device(), lo = device();
+  return ((hi << 32) ^ lo) & ((std::uint64_t(1) << 53) - 1);
+}
+
 const char* state_name(TrialState s) {
   switch (s) {
     case TrialState::Idle: return "idle";
@@ -202,7 +210,7 @@ std::string FearModule::start_scenario(const std::string& scenario, const SoundE
 std::string FearModule::trigger(const audio::AudioClip& clip, double azimuth_deg, std::optional<std::uint64_t> seed) {
   audio::check_clip(clip, "trigger clip");
   if (!std::isfinite(azimuth_deg)) throw std::invalid_argument("trigger azimuth must be finite");
-  const std::uint64_t s = seed ? *seed : params_.seed + counter_ + 1;
+  const std::uint64_t s = seed ? *seed : random_seed();
   if (emitter_) {
     SoundEmission e;
     e.mono = clip.mono();
@@ -297,7 +305,23 @@ std::optional<TrialRecord> FearModule::last_record() const {
   return last_;
 }
 
+void FearModule::publish_levels(const robot::AudioBlock& block) {
+  if (!(params_.audio_level_hz > 0)) return;
+  try {
+    if (!level_meter_) level_meter_ = std::make_unique<audio::AudioLevelMeter>(block.audio.sample_rate, params_.audio_level_hz);
+    for (const auto& l : level_meter_->push(block.t_s, block.audio))
+      publish(event::kAudioLevel, "", l.t_s,
+              {{"t_s", l.t_s}, {"duration_s", l.duration_s}, {"rms_dbfs", l.rms_dbfs}, {"peak_dbfs", l.peak_dbfs},
+               {"level_dbfs", *std::max_element(l.rms_dbfs.begin(), l.rms_dbfs.end())},
+               {"peak_max_dbfs", *std::max_element(l.peak_dbfs.begin(), l.peak_dbfs.end())}});
+  } catch (const std::exception& e) {
+    level_meter_.reset();  // a malformed block or another rate: start afresh with the next one
+    spdlog::debug("audio level: {}", e.what());
+  }
+}
+
 void FearModule::on_audio(const robot::AudioBlock& block) {
+  publish_levels(block);
   std::vector<HearingEvent> events;
   {
     std::lock_guard lock(hearing_mutex_);
@@ -322,7 +346,7 @@ void FearModule::on_audio(const robot::AudioBlock& block) {
       Pending p;
       p.id = next_id();
       p.source = "room";
-      p.seed = params_.seed + counter_;
+      p.seed = random_seed();
       p.onset = e.onset;
       pending_ = std::move(p);
       cv_.notify_all();
@@ -330,7 +354,7 @@ void FearModule::on_audio(const robot::AudioBlock& block) {
       Pending p;
       p.id = next_id();
       p.source = "room";
-      p.seed = params_.seed + counter_;
+      p.seed = random_seed();
       p.onset = e.onset;
       queued_ = std::move(p);
       auto d = data;

@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "core/audio/audio_level.hpp"
 #include "core/fusion/source_scorer.hpp"
 #include "core/pipeline/event_bus.hpp"
 #include "core/pipeline/ports.hpp"
@@ -55,8 +56,13 @@ struct FearModuleParams {
   double others_share = 0.05;            // pie chart grouping
   bool wait_arms_before_done = true;
   double joint_event_hz = 10;            // "joints" events during a trial (0: none)
-  std::uint64_t seed = 1;                // base of per-trial seeds when none is given
+  double audio_level_hz = 10;            // "audio_level" events (per-channel RMS/peak dBFS) from the microphones (0: none)
 };
+
+// A trial seed nobody gave: drawn from std::random_device, so stimuli never repeat across runs or
+// restarts. Below 2^53, so JSON readers (and browsers) keep it exact and it can be given back to
+// replay the trial.
+std::uint64_t random_seed();
 
 struct Collaborators {
   std::unique_ptr<Hearing> hearing;
@@ -134,6 +140,7 @@ class FearModule {
   struct Trial;
 
   void on_audio(const robot::AudioBlock& block);
+  void publish_levels(const robot::AudioBlock& block);
   void worker_loop();
   void run_trial(Trial& trial);
   void set_state(TrialState s, const std::string& trial_id);
@@ -163,6 +170,7 @@ class FearModule {
   std::optional<TrialRecord> last_;
   std::thread worker_;
   std::mutex hearing_mutex_;
+  std::unique_ptr<audio::AudioLevelMeter> level_meter_;  // audio thread only
   std::uint64_t counter_ = 0;
   std::string run_tag_;
 };

@@ -25,6 +25,7 @@
 #include "core/robot/naoqi_robot.hpp"
 #include "core/robot/sim_robot.hpp"
 #include "models/detector/detector.hpp"
+#include "models/detector/detector_spec.hpp"
 #include "models/motion/motion_generator.hpp"
 #include "models/sound/sound_classifier.hpp"
 
@@ -165,6 +166,9 @@ class FearPipeline {
   std::vector<Scenario> scenarios() const { return load_scenarios(scenario_dir_); }
 
   const std::vector<std::string>& fear_classes() const { return fear_classes_; }
+  const std::vector<std::string>& sound_classes() const { return sound_classes_; }
+  // The scene objects the detector can report: its class map's targets for the model's classes.
+  const std::vector<std::string>& detector_objects() const { return detector_objects_; }
 
   // Puts the scenario's photos and room around the simulated robot and resets its pose.
   void set_scene(const Scenario& s) {
@@ -232,7 +236,7 @@ class FearPipeline {
   std::unique_ptr<FearModule> fear_;
   robot::SceneCameraSpec scene_base_;
   std::filesystem::path scenario_dir_;
-  std::vector<std::string> fear_classes_;
+  std::vector<std::string> fear_classes_, sound_classes_, detector_objects_;
 };
 
 // Builds robot + models + FearModule from a validated config (sections robot, sim, pipeline,
@@ -303,6 +307,8 @@ inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg
   c.hearing = std::make_unique<product::WatcherHearing>(wc, mics);
   c.classifier = std::make_shared<product::Classifier>(sound::load_sound_classifier(pc["sound_model"].get<std::string>()));
   c.detector = std::make_shared<product::ObjectDetector>(detector::load_detector(pc["detector"].get<std::string>()));
+  out->sound_classes_ = c.classifier->class_names();
+  out->detector_objects_ = detector::reportable_objects(detector::load_detector_spec(pc["detector"].get<std::string>()));
   c.motion = std::make_shared<product::Motion>(motion::MotionGenerator::load(pc["motion_models"].get<std::string>()));
   out->fear_classes_ = c.motion->fear_classes();
   c.retarget = std::make_shared<product::Retarget>(model, pc["control_period_s"].get<double>(), 0.25);
@@ -328,7 +334,7 @@ inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg
   fp.merge_bearing_deg = pc["merge_bearing_deg"].get<double>();
   fp.wait_arms_before_done = pc["wait_arms_before_done"].get<bool>();
   fp.joint_event_hz = pc["joint_event_hz"].get<double>();
-  fp.seed = pc["seed"].get<std::uint64_t>();
+  fp.audio_level_hz = pc["audio_level_hz"].get<double>();
   fp.distance_scale_deg = fc["distance_scale_deg"].get<double>();
   fp.others_share = fc["others_share"].get<double>();
   out->fear_ = std::make_unique<FearModule>(out->robot_, std::move(c), fp, bus, emitter);

@@ -1,5 +1,7 @@
 #include "core/pipeline/scenario.hpp"
 
+#include "core/util/json_limits.hpp"
+
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -91,13 +93,9 @@ Scenario load_scenario(const std::filesystem::path& file) {
   if (!in) throw config::ConfigError(file.string(), "", "cannot open scenario file");
   std::stringstream text;
   text << in.rdbuf();
-  json document;
-  try {
-    document = json::parse(text.str());
-  } catch (const json::parse_error& e) {
-    throw config::ConfigError(file.string(), "", std::string("invalid JSON: ") + e.what());
-  }
-  auto s = parse_scenario(document, file.string(), file.parent_path());
+  auto parsed = util::parse_json_limited(text.str());
+  if (!parsed.ok()) throw config::ConfigError(file.string(), "", "invalid JSON: " + parsed.error);
+  auto s = parse_scenario(parsed.value, file.string(), file.parent_path());
   s.file = file;
   return s;
 }

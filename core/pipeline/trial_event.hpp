@@ -25,7 +25,7 @@ inline constexpr const char* kSpeech = "speech";
 inline constexpr const char* kTimings = "timings";
 inline constexpr const char* kTrialDone = "trial_done";
 inline constexpr const char* kTrialAborted = "trial_aborted";
-inline constexpr const char* kAudioLevel = "audio_level";
+inline constexpr const char* kAudioLevel = "audio_level";  // microphone RMS/peak dBFS, ~10 Hz
 inline constexpr const char* kJoints = "joints";
 }  // namespace event
 
@@ -37,8 +37,11 @@ struct TrialEvent {
   nlohmann::json data = nlohmann::json::object();
   std::shared_ptr<const std::vector<std::uint8_t>> jpeg;  // only for frame events
 
-  // Events a subscriber may drop when it falls behind (newer ones replace them).
-  bool droppable() const { return type == event::kFrame || type == event::kAudioLevel || type == event::kJoints; }
+  // Events a subscriber may drop when it falls behind (newer ones replace them): live camera
+  // frames, levels and joint samples — never the views a trial captured (the store keeps those).
+  bool droppable() const {
+    return (type == event::kFrame && trial_id.empty()) || type == event::kAudioLevel || type == event::kJoints;
+  }
 };
 
 inline TrialEvent make_event(std::string type, std::string trial_id, double t,

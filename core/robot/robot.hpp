@@ -5,6 +5,7 @@
 #include <map>
 #include <filesystem>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -80,6 +81,9 @@ class Robot {
   virtual void play(const JointTrajectory& trajectory) = 0;
   virtual bool wait(MotionPart part, double timeout_s) = 0;
   virtual CameraImage capture() = 0;                  // blocking
+  // The camera's current view for a live display: quick, no capture delay, safe to call while a
+  // trial runs; nullopt when this robot has none to give right now.
+  virtual std::optional<CameraImage> live_view() { return std::nullopt; }
   virtual Speech say(const std::string& text) = 0;    // blocking until spoken
   virtual JointState state() const = 0;
   virtual void stop() = 0;                            // halt all motion now (e-stop)

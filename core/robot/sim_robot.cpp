@@ -5,6 +5,8 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include "core/util/utc_time.hpp"
+
 namespace startle::robot {
 namespace {
 const std::vector<std::string> kTurnJoints = {"HeadYaw", "HeadPitch", "BodyYaw"};
@@ -22,6 +24,7 @@ SimRobot::SimRobot(SimRobotParams params, SceneCameraSpec scene, SoundRenderer r
     if (!joints_->has(j)) throw std::invalid_argument(std::string("sim joints lack ") + j);
   if (params_.speech_dir.empty())
     params_.speech_dir = std::filesystem::temp_directory_path() / ("startle-speech-" + std::to_string(::getpid()));
+  speech_tag_ = utc_now(kUtcCompact) + "-" + std::to_string(::getpid());
 }
 
 SimRobot::~SimRobot() { stop_audio(); }
@@ -153,6 +156,12 @@ bool SimRobot::wait(MotionPart part, double timeout_s) {
 
 CameraImage SimRobot::capture() {
   sleep_sim(params_.capture_delay_s);
+  return render_view();
+}
+
+std::optional<CameraImage> SimRobot::live_view() { return render_view(); }
+
+CameraImage SimRobot::render_view() const {
   const double t = now_s();
   CameraImage img;
   img.t_s = t;
@@ -173,7 +182,8 @@ CameraImage SimRobot::capture() {
 Speech SimRobot::say(const std::string& text) {
   Speech s;
   s.text = text;
-  s.wav = params_.speech_dir / ("speech-" + std::to_string(speech_counter_++) + ".wav");
+  // Named by this robot's start time too: a restarted server keeps the earlier files.
+  s.wav = params_.speech_dir / ("speech-" + speech_tag_ + "-" + std::to_string(speech_counter_++) + ".wav");
   try {
     s.duration_s = render_speech(text, s.wav, params_.espeak);
   } catch (const std::runtime_error& e) {

@@ -60,6 +60,7 @@ class SimRobot : public Robot {
   void play(const JointTrajectory& trajectory) override;
   bool wait(MotionPart part, double timeout_s) override;
   CameraImage capture() override;
+  std::optional<CameraImage> live_view() override;  // what the head sees now, rendered
   Speech say(const std::string& text) override;
   JointState state() const override;
   void stop() override;
@@ -79,6 +80,7 @@ class SimRobot : public Robot {
 
  private:
   void audio_loop();
+  CameraImage render_view() const;  // the current head direction's view, at once
   void sleep_sim(double seconds) const;
   std::vector<std::string> joints_of(MotionPart part) const;
 
@@ -102,6 +104,7 @@ class SimRobot : public Robot {
   mutable std::mutex exec_mutex_;
   std::vector<double> last_executed_;
   std::atomic<int> speech_counter_{0};
+  std::string speech_tag_;  // start time and pid, in the speech files' names
 };
 
 }  // namespace startle::robot

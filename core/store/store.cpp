@@ -7,6 +7,7 @@
 #include <random>
 
 #include "core/store/migrations.hpp"
+#include "core/util/json_limits.hpp"
 
 namespace startle::store {
 namespace fs = std::filesystem;
@@ -138,7 +139,7 @@ SessionInfo Store::create_session(const std::string& participant, const std::str
   std::lock_guard lock(mutex_);
   auto st = db_->prepare("INSERT INTO sessions (id, participant, condition, notes, metadata, created_at) "
                          "VALUES (?, ?, ?, ?, ?, ?)");
-  st.bind(1, s.id).bind(2, s.participant).bind(3, s.condition).bind(4, s.notes).bind(5, s.metadata.dump());
+  st.bind(1, s.id).bind(2, s.participant).bind(3, s.condition).bind(4, s.notes).bind(5, util::dump_safe(s.metadata));
   st.bind(6, s.created_at).run();
   return s;
 }
@@ -168,7 +169,7 @@ bool Store::update_session(const std::string& id, const json& patch) {
   if (patch.contains("metadata")) s->metadata = patch.at("metadata");
   std::lock_guard lock(mutex_);
   auto st = db_->prepare("UPDATE sessions SET participant=?, condition=?, notes=?, metadata=? WHERE id=?");
-  st.bind(1, s->participant).bind(2, s->condition).bind(3, s->notes).bind(4, s->metadata.dump()).bind(5, id).run();
+  st.bind(1, s->participant).bind(2, s->condition).bind(3, s->notes).bind(4, util::dump_safe(s->metadata)).bind(5, id).run();
   return true;
 }
 
@@ -191,7 +192,7 @@ void Store::begin_trial(const std::string& id, const std::string& session_id, co
   st.bind(1, id);
   if (session_id.empty()) st.bind_null(2);
   else st.bind(2, session_id);
-  st.bind(3, scenario).bind(4, kRunning).bind(5, started_at).bind(6, info.dump()).run();
+  st.bind(3, scenario).bind(4, kRunning).bind(5, started_at).bind(6, util::dump_safe(info)).run();
 }
 
 bool Store::has_trial(const std::string& id) {
@@ -205,7 +206,7 @@ void Store::record_event(const std::string& trial_id, std::int64_t seq, const st
                          const json& data) {
   std::lock_guard lock(mutex_);
   auto st = db_->prepare("INSERT OR REPLACE INTO events (trial_id, seq, type, t, data) VALUES (?, ?, ?, ?, ?)");
-  st.bind(1, trial_id).bind(2, seq).bind(3, type).bind(4, t).bind(5, data.dump()).run();
+  st.bind(1, trial_id).bind(2, seq).bind(3, type).bind(4, t).bind(5, util::dump_safe(data)).run();
 }
 
 void Store::update_trial(const std::string& id, const json& fields) {
@@ -223,7 +224,7 @@ void Store::update_trial(const std::string& id, const json& fields) {
   }
   if (fields.contains("info") && fields["info"].is_object()) {
     auto st = db_->prepare("UPDATE trials SET info=? WHERE id=?");
-    st.bind(1, fields["info"].dump()).bind(2, id).run();
+    st.bind(1, util::dump_safe(fields["info"])).bind(2, id).run();
   }
   tx.commit();
 }
@@ -315,8 +316,11 @@ json Store::trials(const TrialFilter& f) {
   };
   add("session_id", f.session_id);
   add("scenario", f.scenario);
-  add("verdict", f.verdict);
   add("status", f.status);
+  if (f.verdict) {  // what people type: any case, any part ("not in" finds "not in view")
+    where += " AND instr(lower(verdict), lower(?)) > 0";
+    args.push_back(*f.verdict);
+  }
   std::lock_guard lock(mutex_);
   auto count = db_->prepare("SELECT COUNT(*) FROM trials" + where);
   for (std::size_t i = 0; i < args.size(); ++i) count.bind(static_cast<int>(i + 1), args[i]);
@@ -392,7 +396,7 @@ void Store::add_survey(const std::string& session_id, const std::string& trial_i
   st.bind(1, session_id);
   if (trial_id.empty()) st.bind_null(2);
   else st.bind(2, trial_id);
-  st.bind(3, answers.dump()).bind(4, now_s()).run();
+  st.bind(3, util::dump_safe(answers)).bind(4, now_s()).run();
 }
 
 json Store::surveys(const std::string& session_id) {

@@ -27,7 +27,8 @@ struct SessionInfo {
 };
 
 struct TrialFilter {
-  std::optional<std::string> session_id, scenario, verdict, status;
+  std::optional<std::string> session_id, scenario, status;  // exact
+  std::optional<std::string> verdict;                       // case-insensitive, a part of it
   int limit = 100;
   int offset = 0;
 };

@@ -1,5 +1,8 @@
 #include "core/study/instrument.hpp"
 
+#include <sstream>
+#include "core/util/json_limits.hpp"
+
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -166,13 +169,11 @@ Instrument parse_instrument(const json& doc, const std::string& origin) {
 Instrument load_instrument(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw InstrumentError("cannot open instrument file " + file.string());
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InstrumentError(file.string() + ": not valid JSON: " + e.what());
-  }
-  return parse_instrument(doc, file.string());
+  std::stringstream text;
+  text << in.rdbuf();
+  auto parsed = util::parse_json_limited(text.str());
+  if (!parsed.ok()) throw InstrumentError(file.string() + ": not valid JSON: " + parsed.error);
+  return parse_instrument(parsed.value, file.string());
 }
 
 json instrument_to_json(const Instrument& ins) {

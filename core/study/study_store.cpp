@@ -398,6 +398,14 @@ CommentRow StudyStore::append_comment(const std::string& token, const std::strin
   const auto st = study(p.study_id);
   if (!st || !st->definition.options.comment) throw StudyError(StudyError::Kind::invalid, "this study takes no comments");
   if (text.size() > 10000) throw StudyError(StudyError::Kind::invalid, "comment longer than 10000 characters");
+  {
+    // The same text again (a page that sent it on blur and on submit, or after a reload) is the
+    // comment already stored, not a second one; a changed text is a new row.
+    Statement last(db_, "SELECT id, participant_id, text, created_at FROM study_comments WHERE participant_id = ? "
+                        "ORDER BY id DESC LIMIT 1");
+    last.bind(1, p.id);
+    if (last.step() && last.text(2) == text) return {last.integer(0), last.integer(1), last.text(2), last.text(3)};
+  }
   CommentRow row{0, p.id, text, utc_timestamp()};
   Statement s(db_, "INSERT INTO study_comments (participant_id, text, created_at) VALUES (?, ?, ?)");
   s.bind(1, row.participant_id).bind(2, row.text).bind(3, row.created_at).step();

@@ -133,6 +133,14 @@ std::map<std::string, std::string> default_class_map() {
           {"door", "door"},    {"window", "window"}};
 }
 
+std::vector<std::string> reportable_objects(const DetectorSpec& spec) {
+  std::set<std::string> out;
+  for (const auto& [model_class, object] : spec.class_map)
+    if (!object.empty() && std::find(spec.class_names.begin(), spec.class_names.end(), model_class) != spec.class_names.end())
+      out.insert(object);
+  return {out.begin(), out.end()};
+}
+
 DetectorSpec parse_detector_spec(const json& doc, const std::filesystem::path& base_dir, const std::string& origin) {
   check_keys(doc,
              {"format", "model", "weights", "input", "resize", "letterbox", "normalisation", "classes",

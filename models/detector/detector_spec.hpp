@@ -54,6 +54,10 @@ std::vector<std::string> read_class_names(const std::filesystem::path& file);
 // window for models that have them).
 std::map<std::string, std::string> default_class_map();
 
+// The scene objects a detector can report: its class map's targets for classes the model has,
+// sorted, without duplicates.
+std::vector<std::string> reportable_objects(const DetectorSpec& spec);
+
 }  // namespace startle::detector
 
 namespace startle::detector {

@@ -10,6 +10,8 @@
 
 #include "core/config/config_loader.hpp"
 #include "core/store/store.hpp"
+#include "server/api/armed_memory.hpp"
+#include "server/api/estop_latch.hpp"
 #include "server/api/operator_auth.hpp"
 #include "server/api/scenario_library.hpp"
 #include "server/api/trial_controller.hpp"
@@ -24,6 +26,8 @@ class ConfigState {
   ConfigState(config::Config current, std::filesystem::path saved_file)
       : current_(std::move(current)), saved_file_(std::move(saved_file)) {}
   nlohmann::json redacted() const;  // the operator token is never sent back
+  // What the server actually listens on (a --port/--bind override, or the port 0 picked).
+  void set_listening(const std::string& bind, unsigned short port);
   // Deep-merges `patch` into the saved document, validates the result, saves it; throws
   // HttpError 400/422 on an invalid update.
   nlohmann::json update(const nlohmann::json& patch);
@@ -60,6 +64,8 @@ struct ApiContext {
   TrialController* controller;  // nullptr: control routes answer 503
   ConfigState& config;
   ActiveSession& session;
+  EstopLatch& estop;  // latched: run, trigger and arm answer 423 until POST /api/control/reset
+  ArmedMemory& armed_memory;
   nlohmann::json openapi;
   std::string controller_missing;  // why there is no controller (the 503's detail)
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
@@ -67,7 +73,7 @@ struct ApiContext {
 
 void add_system_routes(Router& r, ApiContext& ctx);    // health, state, openapi, auth, config, clients, /ws
 void add_scenario_routes(Router& r, ApiContext& ctx);  // scenario library, run, trigger
-void add_control_routes(Router& r, ApiContext& ctx);   // arm/disarm/stop/estop, fear class, sensitivity
+void add_control_routes(Router& r, ApiContext& ctx);   // arm/disarm/stop/estop/reset, fear class, sensitivity
 void add_trial_routes(Router& r, ApiContext& ctx);     // trials, media
 void add_session_routes(Router& r, ApiContext& ctx);   // study sessions, surveys
 inline void add_api_routes(Router& r, ApiContext& ctx) {
@@ -81,6 +87,21 @@ inline void add_api_routes(Router& r, ApiContext& ctx) {
 // A control action by name, shared by REST and /ws control messages (the caller checked the
 // token). Throws HttpError.
 nlohmann::json perform_control(ApiContext& ctx, const nlohmann::json& message);
+
+// Starts something that moves the robot (`start` returns the trial id) unless the E-STOP is
+// latched (HttpError 423). An E-STOP that lands while the start is under way still wins: the
+// latch is set before the controller's estop() runs, so a trial that got past the first check
+// either is aborted by that estop() or sees the latch here and is stopped (and the caller gets 423).
+template <class F>
+auto start_unless_latched(ApiContext& ctx, const std::string& action, F&& start) -> decltype(start()) {
+  ctx.estop.require_released(action);
+  auto result = start();
+  if (ctx.estop.latched()) {
+    if (ctx.controller) ctx.controller->estop();
+    ctx.estop.require_released(action);
+  }
+  return result;
+}
 
 // The controller, or HttpError 503 when the fear module is not wired in.
 TrialController& controller_of(ApiContext& ctx);

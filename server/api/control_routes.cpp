@@ -1,5 +1,5 @@
-// Operator control: arm/disarm, stop, e-stop, fear class mode, sensitivity — over REST and as
-// /ws "control" messages (the same perform_control()).
+// Operator control: arm/disarm, stop, e-stop (latching) and its reset, fear class mode,
+// sensitivity — over REST and as /ws "control" messages (the same perform_control()).
 #include "server/api/api_context.hpp"
 #include "server/api/request_body.hpp"
 
@@ -40,12 +40,39 @@ FearClassMode parse_fear_class_mode(const json& body, const std::vector<std::str
 
 json perform_control(ApiContext& ctx, const json& msg) {
   const std::string action = required_string(msg, "action");
+  const std::string source = msg.contains("type") ? "ws" : "rest";  // /ws control messages carry a type
+  if (action == "estop") {
+    // Latched before anything else, and even without a controller: from here on nothing starts.
+    ctx.estop.engage(optional_string(msg, "reason").value_or("emergency stop"), source);
+    ctx.armed_memory.set(false);
+    json state = nullptr;
+    if (ctx.controller) {
+      auto& c = *ctx.controller;
+      state = call_controller([&] {
+        c.estop();
+        return c.state();
+      });
+    }
+    return {{"state", state}, {"estop", ctx.estop.to_json()}};
+  }
+  if (action == "reset") {
+    const bool was = ctx.estop.reset(source);
+    return {{"state", ctx.controller ? ctx.controller->state() : json(nullptr)}, {"estop", ctx.estop.to_json()},
+            {"was_latched", was}};
+  }
   auto& c = controller_of(ctx);
   return call_controller([&]() -> json {
-    if (action == "arm") c.arm();
-    else if (action == "disarm") c.disarm();
+    if (action == "arm") {
+      start_unless_latched(ctx, "arm", [&] {  // an E-STOP during arm() disarms again
+        c.arm();
+        return 0;
+      });
+      ctx.armed_memory.set(true);
+    } else if (action == "disarm") {
+      c.disarm();
+      ctx.armed_memory.set(false);
+    }
     else if (action == "stop") c.stop(optional_string(msg, "reason").value_or("operator stop"));
-    else if (action == "estop") c.estop();
     else if (action == "fear_class") c.set_fear_class_mode(parse_fear_class_mode(msg, c.fear_classes()));
     else if (action == "sensitivity") {
       const auto v = optional_number(msg, "value", 0, 1);
@@ -57,18 +84,19 @@ json perform_control(ApiContext& ctx, const json& msg) {
       if (!file) throw HttpError(http::status::not_found, "no such scenario", {{"name", name}});
       RunOptions o;
       if (auto seed = optional_integer(msg, "seed", 0, INT64_MAX)) o.seed = static_cast<std::uint64_t>(*seed);
-      return {{"trial_id", c.run_scenario(*file, o)}, {"state", c.state()}};
+      const auto id = start_unless_latched(ctx, "run", [&] { return c.run_scenario(*file, o); });
+      return {{"trial_id", id}, {"state", c.state()}};
     } else {
       throw HttpError(http::status::bad_request, "unknown control action",
-                      {{"action", action}, {"known", {"arm", "disarm", "stop", "estop", "fear_class", "sensitivity", "run"}}});
+                      {{"action", action}, {"known", {"arm", "disarm", "stop", "estop", "reset", "fear_class", "sensitivity", "run"}}});
     }
-    return {{"state", c.state()}};
+    return {{"state", c.state()}, {"estop", ctx.estop.to_json()}};
   });
 }
 
 void add_control_routes(Router& r, ApiContext& ctx) {
   using V = http::verb;
-  for (const std::string action : {"arm", "disarm", "stop", "estop"}) {
+  for (const std::string action : {"arm", "disarm", "stop", "estop", "reset"}) {
     r.add(V::post, "/api/control/" + action, [&ctx, action](const Request& req, const RouteMatch&) {
       ctx.auth.require(req);
       json body = json_body(req, true);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cctype>
 
+#include "core/util/json_limits.hpp"
+
 namespace startle::server {
 using nlohmann::json;
 
@@ -34,10 +36,11 @@ json json_body(const Request& req, bool allow_empty) {
   if (type != "application/json")
     throw HttpError(http::status::unsupported_media_type, "expected Content-Type: application/json",
                     {{"content_type", std::string(req[http::field::content_type])}});
-  json j = json::parse(req.body(), nullptr, false);
-  if (j.is_discarded()) bad("malformed JSON body");
-  if (!j.is_object()) bad("the JSON body must be an object");
-  return j;
+  auto parsed = util::parse_json_limited(req.body());
+  if (parsed.too_deep) bad(parsed.error, {{"max_depth", util::kMaxJsonDepth}});
+  if (!parsed.ok()) bad("malformed JSON body", parsed.error);
+  if (!parsed.value.is_object()) bad("the JSON body must be an object");
+  return std::move(parsed.value);
 }
 
 std::string required_string(const json& body, const std::string& key) {
@@ -137,6 +140,13 @@ std::vector<FormPart> multipart_body(const Request& req) {
     if (parts.size() > 64) bad("too many multipart parts (max 64)");
   }
   return parts;
+}
+
+json json_text(const std::string& text, const std::string& what) {
+  auto parsed = util::parse_json_limited(text);
+  if (parsed.too_deep) bad(what + ": " + parsed.error, {{"max_depth", util::kMaxJsonDepth}});
+  if (!parsed.ok()) bad(what + " is not valid JSON", parsed.error);
+  return std::move(parsed.value);
 }
 
 const FormPart* find_part(const std::vector<FormPart>& parts, const std::string& name) {

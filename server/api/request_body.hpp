@@ -15,6 +15,10 @@ namespace startle::server {
 // JSON or a non-object. An empty body is an empty object when `allow_empty`.
 nlohmann::json json_body(const Request& req, bool allow_empty = false);
 
+// Any JSON text from a request (a multipart field, a raw body): 400 naming `what` when it is
+// malformed or nested deeper than util::kMaxJsonDepth.
+nlohmann::json json_text(const std::string& text, const std::string& what);
+
 // Typed fields of a JSON object (400 naming the field on a wrong type or missing value).
 std::string required_string(const nlohmann::json& body, const std::string& key);
 std::optional<std::string> optional_string(const nlohmann::json& body, const std::string& key);

@@ -1,8 +1,12 @@
 #include "server/api/scenario_library.hpp"
 
+#include "core/util/json_limits.hpp"
+
 #include <fstream>
 #include <sstream>
 
+#include "core/config/config_error.hpp"
+#include "core/pipeline/scenario.hpp"
 #include "core/store/store.hpp"
 #include "server/http/router.hpp"
 
@@ -20,9 +24,9 @@ std::optional<json> read_json(const fs::path& p) {
   if (!in) return std::nullopt;
   std::stringstream ss;
   ss << in.rdbuf();
-  json j = json::parse(ss.str(), nullptr, false);
-  if (j.is_discarded()) return std::nullopt;
-  return j;
+  auto parsed = util::parse_json_limited(ss.str());
+  if (!parsed.ok()) return std::nullopt;
+  return std::move(parsed.value);
 }
 
 void write_atomically(const fs::path& file, const std::string& bytes) {
@@ -49,6 +53,24 @@ void collect_refs(const json& j, std::vector<std::string>& out) {
   }
 }
 
+// "scene.objects[0].object" → "/scene/objects/0/object"
+std::string pointer_of(const std::string& dotted) {
+  std::string out;
+  std::string part;
+  auto flush = [&] {
+    if (part.empty()) return;
+    out += "/";
+    for (char c : part) out += c == '~' ? std::string("~0") : c == '/' ? std::string("~1") : std::string(1, c);
+    part.clear();
+  };
+  for (char c : dotted) {
+    if (c == '.' || c == '[' || c == ']') flush();
+    else part += c;
+  }
+  flush();
+  return out;
+}
+
 json summary(const std::string& name, const std::string& source, const fs::path& file, const json& s) {
   json out = {{"name", name}, {"source", source}, {"file", file.string()}};
   for (const char* k : {"description", "expected_verdict", "sound", "azimuth_deg"})
@@ -58,8 +80,55 @@ json summary(const std::string& name, const std::string& source, const fs::path&
 
 }  // namespace
 
-ScenarioLibrary::ScenarioLibrary(fs::path builtin_dir, fs::path user_dir)
-    : builtin_dir_(std::move(builtin_dir)), user_dir_(std::move(user_dir)) {}
+json ScenarioVocabulary::to_json() const {
+  json verdicts = objects;
+  verdicts.push_back("not in view");
+  return {{"sound_classes", sound_classes}, {"objects", objects}, {"verdicts", verdicts}};
+}
+
+ScenarioLibrary::ScenarioLibrary(fs::path builtin_dir, fs::path user_dir, ScenarioVocabulary vocabulary)
+    : builtin_dir_(std::move(builtin_dir)), user_dir_(std::move(user_dir)), vocabulary_(std::move(vocabulary)) {}
+
+void ScenarioLibrary::validate(const std::string& name, const json& scenario) const {
+  auto refuse = [](const std::string& field, const std::string& reason, const json& value, const json& allowed = nullptr) {
+    json detail = {{"field", field}, {"reason", reason}, {"value", util::printable_json(value)}};
+    if (!allowed.is_null()) detail["allowed"] = allowed;
+    throw HttpError(http::status::unprocessable_entity, "invalid scenario: " + field + ": " + reason, std::move(detail));
+  };
+  if (!scenario.is_object()) refuse("", "a scenario must be a JSON object", nullptr);
+  if (scenario.contains("name") && scenario["name"] != name)
+    refuse("name", "must be the scenario's name in the URL (\"" + name + "\")", scenario["name"]);
+  json doc = scenario;
+  doc["name"] = name;
+  try {
+    // Paths resolve against a folder that does not exist yet; the schema does not open files.
+    pipeline::parse_scenario(doc, "scenario " + name, user_dir_ / name);
+  } catch (const config::ConfigError& e) {
+    json value = nullptr;
+    try {
+      value = doc.at(json::json_pointer(pointer_of(e.json_path())));
+    } catch (const std::exception&) {
+    }
+    refuse(e.json_path(), e.reason(), value);
+  }
+  auto known = [](const std::vector<std::string>& v, const std::string& x) { return std::find(v.begin(), v.end(), x) != v.end(); };
+  const std::string sound_class = doc["sound"]["class"];
+  if (!vocabulary_.sound_classes.empty() && !known(vocabulary_.sound_classes, sound_class))
+    refuse("sound.class", "not a class of the sound classifier", sound_class, vocabulary_.sound_classes);
+  if (!vocabulary_.objects.empty()) {
+    const auto& objects = doc["scene"]["objects"];
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      const std::string o = objects[i]["object"];
+      if (!known(vocabulary_.objects, o))
+        refuse("scene.objects[" + std::to_string(i) + "].object", "the detector cannot report this object", o,
+               vocabulary_.objects);
+    }
+    const std::string v = doc["expected_verdict"];
+    if (v != "not in view" && !known(vocabulary_.objects, v))
+      refuse("expected_verdict", "must be an object the detector can report or \"not in view\"", v,
+             vocabulary_.to_json()["verdicts"]);
+  }
+}
 
 bool ScenarioLibrary::valid_name(const std::string& name) {
   if (name.empty() || name.size() > 64) return false;
@@ -133,6 +202,7 @@ bool ScenarioLibrary::put(const std::string& name, const json& scenario, const s
   std::error_code ec;
   if (fs::is_regular_file(builtin_dir_ / (name + ".json"), ec))
     throw HttpError(http::status::conflict, "a built-in scenario has this name; choose another");
+  validate(name, scenario);
   for (const auto& f : files) {
     if (!store::is_safe_name(f.filename) || f.filename == "scenario.json")
       throw HttpError(http::status::bad_request, "bad uploaded file name", {{"filename", f.filename}});

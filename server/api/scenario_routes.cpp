@@ -47,7 +47,8 @@ void add_scenario_routes(Router& r, ApiContext& ctx) {
   using V = http::verb;
   r.add(V::get, "/api/scenarios", [&ctx](const Request& req, const RouteMatch&) {
     ctx.auth.require_read(req);
-    return json_response(req, http::status::ok, {{"scenarios", ctx.scenarios.list()}});
+    return json_response(req, http::status::ok,
+                         {{"scenarios", ctx.scenarios.list()}, {"vocabulary", ctx.scenarios.vocabulary().to_json()}});
   });
 
   r.add(V::get, "/api/scenarios/{name}", [&ctx](const Request& req, const RouteMatch& m) {
@@ -65,8 +66,7 @@ void add_scenario_routes(Router& r, ApiContext& ctx) {
       auto parts = multipart_body(req);
       const FormPart* s = find_part(parts, "scenario");
       if (!s) throw HttpError(http::status::bad_request, "multipart upload needs a 'scenario' part (JSON)");
-      scenario = json::parse(s->data, nullptr, false);
-      if (scenario.is_discarded()) throw HttpError(http::status::bad_request, "the 'scenario' part is not valid JSON");
+      scenario = json_text(s->data, "the 'scenario' part");
       for (auto& p : parts)
         if (p.name != "scenario") {
           if (p.filename.empty()) throw HttpError(http::status::bad_request, "file part without a filename", {{"part", p.name}});
@@ -95,18 +95,20 @@ void add_scenario_routes(Router& r, ApiContext& ctx) {
 
   r.add(V::post, "/api/scenarios/{name}/run", [&ctx](const Request& req, const RouteMatch& m) {
     ctx.auth.require(req);
+    ctx.estop.require_released("run");
     const json body = json_body(req, true);
     RunOptions o;
     if (auto seed = optional_integer(body, "seed", 0, INT64_MAX)) o.seed = static_cast<std::uint64_t>(*seed);
     const auto file = ctx.scenarios.file_of(param(m, "name"));
     if (!file) throw HttpError(http::status::not_found, "no such scenario", {{"name", param(m, "name")}});
     auto& c = controller_of(ctx);
-    const auto id = call_controller([&] { return c.run_scenario(*file, o); });
+    const auto id = call_controller([&] { return start_unless_latched(ctx, "run", [&] { return c.run_scenario(*file, o); }); });
     return json_response(req, http::status::accepted, {{"trial_id", id}, {"scenario", param(m, "name")}});
   });
 
   r.add(V::post, "/api/trigger", [&ctx](const Request& req, const RouteMatch& m) {
     ctx.auth.require(req);
+    ctx.estop.require_released("trigger");  // before reading the upload
     TriggerRequest t;
     std::string scene;
     if (is_multipart(req)) {
@@ -145,9 +147,9 @@ void add_scenario_routes(Router& r, ApiContext& ctx) {
       t.scene_scenario = *f;
     }
     auto& c = controller_of(ctx);
-    const auto id = call_controller([&] { return c.trigger(t); });
+    const auto id = call_controller([&] { return start_unless_latched(ctx, "trigger", [&] { return c.trigger(t); }); });
     return json_response(req, http::status::accepted, {{"trial_id", id}});
-  });
+  }, RunOn::worker);  // decoding the upload must not hold up the I/O threads
 }
 
 }  // namespace startle::server

@@ -59,7 +59,9 @@ void add_session_routes(Router& r, ApiContext& ctx) {
     f.session_id = s.id;
     f.limit = 1000;
     j["trials"] = ctx.store.trials(f)["trials"];
-    j["surveys"] = ctx.store.surveys(s.id);
+    // Participants' answers are never public, even when the rest of the session is.
+    if (ctx.auth.request_ok(req)) j["surveys"] = ctx.store.surveys(s.id);
+    else j["surveys_hidden"] = "survey answers need the operator token";
     return json_response(req, http::status::ok, j);
   });
 

@@ -20,6 +20,12 @@ json ConfigState::redacted() const {
   return out;
 }
 
+void ConfigState::set_listening(const std::string& bind, unsigned short port) {
+  std::lock_guard lock(mutex_);
+  current_.root["server"]["bind"] = bind;
+  current_.root["server"]["port"] = port;
+}
+
 json ConfigState::update(const json& patch) {
   std::lock_guard lock(mutex_);
   json saved = json::object();
@@ -86,6 +92,8 @@ void add_system_routes(Router& r, ApiContext& ctx) {
                           {"active_session", active.empty() ? json(nullptr) : json(active)},
                           {"clients", ctx.hub.client_count()},
                           {"public_read", ctx.auth.public_read()},
+                          {"estop", ctx.estop.to_json()},
+                          {"disarmed_by_restart", ctx.armed_memory.disarmed_by_restart()},
                           {"fear_classes", ctx.controller ? json(ctx.controller->fear_classes()) : json::array()}});
   });
 

@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -48,6 +49,10 @@ class TrialController {
   //  "sensitivity": x, …} — whatever the module reports, as JSON.
   virtual nlohmann::json state() const = 0;
   virtual std::vector<std::string> fear_classes() const = 0;
+  // The loaded sound classifier's classes and the scene objects the loaded detector can report
+  // (its class map's targets); empty: not known here (the server then reads them from the config).
+  virtual std::vector<std::string> sound_classes() const { return {}; }
+  virtual std::vector<std::string> detector_objects() const { return {}; }
 
   // Starts a trial from a scenario file (paths inside it resolve against its folder); returns
   // the trial id. Throws ControlError (busy while a trial runs, invalid for a bad scenario).
@@ -60,6 +65,10 @@ class TrialController {
   virtual void estop() = 0;                          // stops all motion now, aborts, disarms
   virtual void set_fear_class_mode(const FearClassMode& mode) = 0;
   virtual void set_sensitivity(double value) = 0;  // 0..1
+
+  // Starts publishing the robot's current camera view (live "frame" events, view -1) while
+  // `wanted()` is true, e.g. while a /ws client subscribes to frames. No-op where there is none.
+  virtual void start_live_feed(std::function<bool()> wanted) { (void)wanted; }
 
   // Graceful shutdown: abort any running trial and stop producing events.
   virtual void shutdown() = 0;

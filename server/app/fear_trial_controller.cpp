@@ -5,6 +5,7 @@
 #include "core/audio/audio_error.hpp"
 #include "core/audio/audio_io.hpp"
 #include "core/config/config_error.hpp"
+#include "core/pipeline/live_camera.hpp"
 #include "core/pipeline/product_pipeline.hpp"
 #include "core/robot/robot.hpp"
 
@@ -14,8 +15,11 @@ using Kind = ControlError::Kind;
 
 FearTrialController::FearTrialController(const config::Config& cfg, pipeline::EventBus& bus)
     : pipeline_(pipeline::build_fear_module(cfg, bus)),
-      sensitivity_(cfg.at("pipeline.sensitivity").get<double>()),
-      next_seed_(cfg.at("pipeline.seed").get<std::uint64_t>()) {}
+      bus_(bus),
+      live_fps_(cfg.at("video.live_fps").get<double>()),
+      sensitivity_(cfg.at("pipeline.sensitivity").get<double>()) {
+  upload_limits_.max_seconds = cfg.at("server.max_upload_audio_s").get<double>();
+}
 
 FearTrialController::~FearTrialController() {
   try {
@@ -54,9 +58,7 @@ void FearTrialController::require_idle() const {
   if (!trial.empty()) throw ControlError(Kind::busy, "a trial is running (" + trial + ")");
 }
 
-std::uint64_t FearTrialController::seed_for(const RunOptions& o) {
-  return o.seed ? *o.seed : next_seed_.fetch_add(1) + 1;
-}
+std::uint64_t FearTrialController::seed_for(const RunOptions& o) { return o.seed ? *o.seed : pipeline::random_seed(); }
 
 json FearTrialController::state() const {
   auto& fear = pipeline_->fear();
@@ -77,6 +79,8 @@ json FearTrialController::state() const {
 }
 
 std::vector<std::string> FearTrialController::fear_classes() const { return pipeline_->fear_classes(); }
+std::vector<std::string> FearTrialController::sound_classes() const { return pipeline_->sound_classes(); }
+std::vector<std::string> FearTrialController::detector_objects() const { return pipeline_->detector_objects(); }
 
 std::string FearTrialController::run_scenario(const std::filesystem::path& scenario_file, const RunOptions& options) {
   return guarded([&] {
@@ -91,7 +95,7 @@ std::string FearTrialController::run_scenario(const std::filesystem::path& scena
 
 std::string FearTrialController::trigger(const TriggerRequest& request) {
   return guarded([&] {
-    const audio::AudioClip clip = audio::decode_audio(request.sound_bytes);
+    const audio::AudioClip clip = audio::decode_upload(request.sound_bytes, upload_limits_);
     std::optional<pipeline::Scenario> scene;
     if (!request.scene_scenario.empty()) scene = pipeline::load_scenario(request.scene_scenario);
     std::lock_guard lock(start_mutex_);
@@ -139,8 +143,18 @@ void FearTrialController::set_sensitivity(double value) {
   });
 }
 
+void FearTrialController::start_live_feed(std::function<bool()> wanted) {
+  std::lock_guard lock(live_mutex_);
+  if (live_ || shut_down_) return;
+  live_ = std::make_unique<pipeline::LiveCamera>(pipeline_->fear().robot(), bus_, live_fps_, std::move(wanted));
+}
+
 void FearTrialController::shutdown() {
   if (shut_down_.exchange(true)) return;
+  {
+    std::lock_guard lock(live_mutex_);
+    if (live_) live_->stop();
+  }
   pipeline_->fear().shutdown();  // aborts a running trial ("shutdown"), publishing its events
 }
 

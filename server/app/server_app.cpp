@@ -5,6 +5,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/fusion/relation_table.hpp"
+#include "core/util/json_limits.hpp"
+#include "models/detector/detector_spec.hpp"
 #include "server/http/static_files.hpp"
 #include "server/motion/motion_routes.hpp"
 #include "server/study/study_routes.hpp"
@@ -23,6 +26,33 @@ json load_openapi(const fs::path& file) {
   if (j.is_discarded() || !j.is_object() || !j.contains("paths"))
     throw std::runtime_error("the OpenAPI document " + file.string() + " is not valid");
   return j;
+}
+
+ScenarioVocabulary scenario_vocabulary(const config::Config& cfg, const TrialController* controller) {
+  ScenarioVocabulary v;
+  if (controller) {
+    v.sound_classes = controller->sound_classes();
+    v.objects = controller->detector_objects();
+  }
+  // Without the fear module: the classes of the relation table (the paper's, which the shipped
+  // classifier has) and what the configured detector's class map reports.
+  if (v.sound_classes.empty() || v.objects.empty()) {
+    try {
+      const auto table = fusion::RelationTable::load(cfg.at("fusion.relations").get<std::string>());
+      if (v.sound_classes.empty()) v.sound_classes = table.sound_classes();
+      if (v.objects.empty()) {
+        try {
+          v.objects = detector::reportable_objects(detector::load_detector_spec(cfg.at("pipeline.detector").get<std::string>()));
+        } catch (const std::exception& e) {
+          spdlog::warn("scenario objects: cannot read the detector's class map ({}); using the relation table's objects", e.what());
+          v.objects = table.objects();
+        }
+      }
+    } catch (const std::exception& e) {
+      spdlog::warn("scenario vocabulary: {}; user scenarios are checked against the schema only", e.what());
+    }
+  }
+  return v;
 }
 
 ServerApp::ServerApp(const config::Config& cfg, pipeline::EventBus& bus, TrialController* controller,
@@ -51,10 +81,21 @@ ServerApp::ServerApp(const config::Config& cfg, pipeline::EventBus& bus, TrialCo
 
   const fs::path home = config::startle_home();
   scenarios_ = std::make_unique<ScenarioLibrary>(
-      options.scenarios_dir.empty() ? home / "config" / "scenarios" : options.scenarios_dir, data_dir / "scenarios");
+      options.scenarios_dir.empty() ? home / "config" / "scenarios" : options.scenarios_dir, data_dir / "scenarios",
+      scenario_vocabulary(cfg, controller_));
   config_ = std::make_unique<ConfigState>(cfg, data_dir / "config.json");
+  estop_ = std::make_unique<EstopLatch>(data_dir / "estop.json");
+  armed_memory_ = std::make_unique<ArmedMemory>(data_dir / "armed");
+  // Every client hears at once that the latch changed (a "state" message with the controller's
+  // state beside it); the dashboard's banner follows it.
+  estop_->set_on_change([this](const json& latch) {
+    json data = controller_ ? controller_->state() : json::object();
+    data["estop"] = latch;
+    bus_.publish(pipeline::make_event(pipeline::event::kState, "", 0.0, std::move(data)));
+  });
+  if (estop_->latched() && controller_) controller_->disarm();  // latched before the restart: stays safe
   ctx_ = std::unique_ptr<ApiContext>(new ApiContext{
-      *store_, *auth_, *hub_, *scenarios_, controller_, *config_, session_,
+      *store_, *auth_, *hub_, *scenarios_, controller_, *config_, session_, *estop_, *armed_memory_,
       load_openapi(options.openapi_file.empty() ? home / "server" / "openapi.json" : options.openapi_file),
       options.controller_missing});
   recorder_ = std::make_unique<store::TrialRecorder>(*store_, [this] { return session_.get(); });
@@ -73,6 +114,7 @@ ServerApp::ServerApp(const config::Config& cfg, pipeline::EventBus& bus, TrialCo
   http_options_.max_header_bytes = s.at("max_header_bytes").get<std::size_t>();
   http_options_.request_timeout = std::chrono::seconds(s.at("request_timeout_s").get<int>());
   http_options_.upgrade = hub_.get();
+  http_options_.allowed_hosts = HostAllowlist(http_options_.bind, s.at("allowed_hosts").get<std::vector<std::string>>());
   http_ = std::make_unique<HttpServer>(ioc_, http_options_, router_);
 }
 
@@ -92,6 +134,7 @@ void ServerApp::start() {
     throw std::runtime_error("cannot listen on " + http_options_.bind + ":" + std::to_string(http_options_.port) +
                              ": " + e.code().message());
   }
+  config_->set_listening(http_options_.bind, http_->port());
   // Store first, then stream: whoever sees trial_done can read the committed trial.
   subscription_ = bus_.subscribe(
       [this](const pipeline::TrialEvent& e) {
@@ -99,8 +142,23 @@ void ServerApp::start() {
         hub_->publish(e);
       },
       8);
+  if (controller_) controller_->start_live_feed([this] { return hub_->has_subscribers(kTopicFrames); });
   work_.emplace(boost::asio::make_work_guard(ioc_));
-  for (int i = 0; i < thread_count_; ++i) threads_.emplace_back([this] { ioc_.run(); });
+  for (int i = 0; i < thread_count_; ++i)
+    threads_.emplace_back([this] {
+      // Handlers guard themselves; should anything still escape (from inside Beast or Asio),
+      // the thread logs it and goes back to serving instead of taking the process down.
+      for (;;) {
+        try {
+          ioc_.run();
+          return;
+        } catch (const std::exception& e) {
+          spdlog::error("I/O thread: uncaught exception: {}", util::printable(e.what()));
+        } catch (...) {
+          spdlog::error("I/O thread: uncaught non-standard exception");
+        }
+      }
+    });
   started_ = true;
 }
 

@@ -65,6 +65,8 @@ class ServerApp {
   std::unique_ptr<StreamHub> hub_;
   std::unique_ptr<ScenarioLibrary> scenarios_;
   std::unique_ptr<ConfigState> config_;
+  std::unique_ptr<EstopLatch> estop_;
+  std::unique_ptr<ArmedMemory> armed_memory_;
   ActiveSession session_;
   std::unique_ptr<ApiContext> ctx_;
   std::unique_ptr<store::TrialRecorder> recorder_;
@@ -74,6 +76,10 @@ class ServerApp {
   std::shared_ptr<pipeline::EventBus::Subscription> subscription_;
   bool started_ = false, stopped_ = false;
 };
+
+// What user scenarios may name: the controller's classifier classes and detector objects, else
+// the configured relation table's classes and detector sidecar's class map.
+ScenarioVocabulary scenario_vocabulary(const config::Config& cfg, const TrialController* controller);
 
 // Loads the OpenAPI document (throws with the path when missing or malformed).
 nlohmann::json load_openapi(const std::filesystem::path& file);

@@ -1,6 +1,9 @@
 // The asynchronous HTTP/1.1 server (Boost.Beast): accepts connections, reads one request at a
 // time per connection with a body-size limit and a timeout, answers through the Router, keeps
 // connections alive, and hands WebSocket upgrades to an UpgradeHandler. Runs on a caller-owned io_context driven by a small thread pool.
+// Every request is screened on its header first (Host allowlist, Transfer-Encoding, limits on
+// header, body and trailers) and every handler runs under one guard: whatever a client sends,
+// it gets a JSON error and the server goes on.
 #pragma once
 #include <boost/asio.hpp>
 #include <chrono>
@@ -8,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "server/http/host_allowlist.hpp"
 #include "server/http/router.hpp"
 
 namespace startle::server {
@@ -29,6 +33,8 @@ struct HttpServerOptions {
   std::chrono::seconds request_timeout{60};
   std::string upgrade_path = "/ws";
   UpgradeHandler* upgrade = nullptr;  // not owned; must outlive the server
+  HostAllowlist allowed_hosts;        // requests for other Host names get 403
+  int worker_threads = 2;             // for routes that RunOn::worker
 };
 
 class HttpServer {
@@ -42,6 +48,7 @@ class HttpServer {
  private:
   class Listener;
   std::shared_ptr<Listener> listener_;
+  std::shared_ptr<boost::asio::thread_pool> workers_;
 };
 
 }  // namespace startle::server

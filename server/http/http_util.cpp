@@ -51,22 +51,11 @@ std::map<std::string, std::string> parse_query(std::string_view query) {
 }
 
 std::string request_token(const Request& req) {
+  // Only the Authorization header: a token in a URL ends up in logs, browser history and Referer
+  // headers. Browsers authorise their WebSocket with a first {"type": "auth"} message instead.
   const auto auth = req[http::field::authorization];
   constexpr std::string_view bearer = "Bearer ";
   if (auth.size() > bearer.size() && auth.substr(0, bearer.size()) == bearer) return std::string(auth.substr(bearer.size()));
-  const auto header = req["X-Startle-Token"];
-  if (!header.empty()) return std::string(header);
-  const std::string_view target = req.target();
-  const auto q = target.find('?');
-  if (q != std::string_view::npos) {
-    try {
-      auto params = parse_query(target.substr(q + 1));
-      auto it = params.find("token");
-      if (it != params.end()) return it->second;
-    } catch (const HttpError&) {
-      return {};
-    }
-  }
   return {};
 }
 

@@ -16,8 +16,7 @@ std::optional<std::string> percent_decode(std::string_view s, bool plus_is_space
 // "a=1&b=x%20y" → {a: 1, b: "x y"}; throws HttpError(400) on malformed escapes.
 std::map<std::string, std::string> parse_query(std::string_view query);
 
-// The token from "Authorization: Bearer <t>", "X-Startle-Token: <t>" or the `token` query
-// parameter (browsers cannot set headers on a WebSocket); empty when none is given.
+// The token from "Authorization: Bearer <t>" (never from the URL); empty when none is given.
 std::string request_token(const Request& req);
 
 // The path of the request target, without the query.

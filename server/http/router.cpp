@@ -1,6 +1,7 @@
 #include "server/http/router.hpp"
 
 #include "server/http/http_util.hpp"
+#include "core/util/json_limits.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -41,18 +42,41 @@ Response json_response(const Request& req, http::status status, const nlohmann::
   res.set(http::field::content_type, "application/json");
   res.set(http::field::cache_control, "no-store");
   res.keep_alive(req.keep_alive());
-  res.body() = body.dump();
+  res.body() = util::dump_safe(body);
   res.prepare_payload();
   return res;
 }
 
 Response error_response(const Request& req, http::status status, const std::string& message,
                         const nlohmann::json& detail) {
-  return json_response(req, status, {{"error", message}, {"detail", detail}});
+  // Messages and details often quote the request (an id, a path, a parser's complaint): they
+  // are made printable here, once, instead of trusting every handler to do it.
+  return json_response(req, status, {{"error", util::printable(message, 300)}, {"detail", util::printable_json(detail)}});
 }
 
-void Router::add(http::verb method, const std::string& pattern, Handler handler) {
-  routes_.push_back(Route{method, pattern, split_path(pattern), std::move(handler)});
+Response last_resort_response(unsigned version, http::status status) {
+  // Built without nlohmann, so it cannot fail the way the response we wanted to send did.
+  Response res{status, version};
+  res.set(http::field::content_type, "application/json");
+  res.set(http::field::cache_control, "no-store");
+  res.keep_alive(false);
+  res.body() = std::string(R"({"error":")") + std::string(http::obsolete_reason(status)) + R"(","detail":null})";
+  res.prepare_payload();
+  return res;
+}
+
+void Router::add(http::verb method, const std::string& pattern, Handler handler, RunOn run_on) {
+  routes_.push_back(Route{method, pattern, split_path(pattern), std::move(handler), run_on});
+}
+
+bool Router::runs_on_worker(const Request& req) const {
+  const auto segments = split_path(target_path(req));
+  std::map<std::string, std::string> params;
+  for (const auto& r : routes_) {
+    if (r.method != req.method() || !match(r.segments, segments, params)) continue;
+    return r.run_on == RunOn::worker;
+  }
+  return false;
 }
 
 std::vector<Router::RouteInfo> Router::routes() const {
@@ -86,13 +110,31 @@ Response Router::dispatch(const Request& req) const {
     if (!is_api && fallback_ && (req.method() == http::verb::get || req.method() == http::verb::head))
       return fallback_(req, m);
     return error_response(req, http::status::not_found, "no such route", {{"path", std::string(path)}});
-  } catch (const HttpError& e) {
-    return error_response(req, e.status, e.what(), e.detail);
-  } catch (const nlohmann::json::exception& e) {
-    return error_response(req, http::status::bad_request, "bad JSON", e.what());
-  } catch (const std::exception& e) {
-    spdlog::error("handler for {} {} failed: {}", std::string(req.method_string()), std::string(path), e.what());
-    return error_response(req, http::status::internal_server_error, "internal error", e.what());
+  } catch (...) {
+    return error_for_current_exception(req);
+  }
+}
+
+Response error_for_current_exception(const Request& req) noexcept {
+  const std::string path = util::printable(target_path(req));
+  try {
+    try {
+      throw;
+    } catch (const HttpError& e) {
+      return error_response(req, e.status, e.what(), e.detail);
+    } catch (const nlohmann::json::exception& e) {
+      // A handler read a field with the wrong type, or parsed a body itself.
+      return error_response(req, http::status::bad_request, "bad JSON", e.what());
+    } catch (const std::exception& e) {
+      spdlog::error("handler for {} {} failed: {}", std::string(req.method_string()), path, util::printable(e.what()));
+      return error_response(req, http::status::internal_server_error, "internal error", e.what());
+    } catch (...) {
+      spdlog::error("handler for {} {} failed with a non-standard exception", std::string(req.method_string()), path);
+      return error_response(req, http::status::internal_server_error, "internal error");
+    }
+  } catch (...) {
+    // Building the JSON error failed too (e.g. out of memory): a fixed body still answers.
+    return last_resort_response(req.version(), http::status::internal_server_error);
   }
 }
 

@@ -30,12 +30,25 @@ struct HttpError : std::runtime_error {
 };
 
 Response json_response(const Request& req, http::status status, const nlohmann::json& body);
+// `{"error": message, "detail": detail}`; message and detail are made printable (valid UTF-8).
 Response error_response(const Request& req, http::status status, const std::string& message,
                         const nlohmann::json& detail = nullptr);
+// Called inside a catch block: the JSON error for the exception in flight (HttpError → its
+// status, json exceptions → 400, anything else → 500 and a log line). Never throws.
+Response error_for_current_exception(const Request& req) noexcept;
+// A fixed JSON error built without nlohmann, for when even building an error failed.
+Response last_resort_response(unsigned version, http::status status);
+
+// Where a route's handler runs: on the I/O thread that read the request, or on the server's
+// worker pool for handlers that can take long (decoding an upload), so that they never hold up
+// other clients' reads and writes.
+enum class RunOn { io_thread, worker };
 
 class Router {
  public:
-  void add(http::verb method, const std::string& pattern, Handler handler);
+  void add(http::verb method, const std::string& pattern, Handler handler, RunOn run_on = RunOn::io_thread);
+  // Whether the route that dispatch() would pick for this request runs on the worker pool.
+  bool runs_on_worker(const Request& req) const;
   // A fallback for GET/HEAD paths no route matched (static files).
   void set_fallback(Handler handler) { fallback_ = std::move(handler); }
   // Never throws: handler exceptions become JSON errors.
@@ -50,6 +63,7 @@ class Router {
     std::string pattern;
     std::vector<std::string> segments;
     Handler handler;
+    RunOn run_on = RunOn::io_thread;
   };
   std::vector<Route> routes_;
   Handler fallback_;

@@ -17,6 +17,7 @@
 #include "core/study/study_results.hpp"
 #include "core/study/study_store.hpp"
 #include "core/study/token.hpp"
+#include "server/api/request_body.hpp"
 #include "server/http/static_files.hpp"
 #include "server/study/analysis_json.hpp"
 
@@ -41,11 +42,7 @@ void require_operator(const Service& s, const Request& req) {
 
 json parse_body(const Request& req) {
   if (req.body().empty()) throw HttpError(http::status::bad_request, "a JSON body is required");
-  try {
-    return json::parse(req.body());
-  } catch (const json::parse_error& e) {
-    throw HttpError(http::status::bad_request, "the body is not valid JSON", e.what());
-  }
+  return json_text(req.body(), "the body");
 }
 
 std::int64_t parse_id(const std::string& text) {

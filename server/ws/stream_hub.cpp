@@ -68,11 +68,12 @@ std::optional<Response> StreamHub::check_upgrade(const Request& req) const {
     if (!ok)
       return error_response(req, http::status::forbidden, "origin not allowed", {{"origin", origin}});
   }
+  // Without public_read a client without a header token is still let in: browsers cannot set
+  // headers on a WebSocket, so they authorise with a first "auth" message, and the session
+  // streams nothing before it (WsOptions::auth_required_for_read).
   const std::string token = request_token(req);
   if (!token.empty() && !token_ok_(token))
     return error_response(req, http::status::unauthorized, "invalid operator token");
-  if (!options_.public_read && token.empty())
-    return error_response(req, http::status::unauthorized, "operator token required");
   return std::nullopt;
 }
 
@@ -80,8 +81,10 @@ void StreamHub::accept_upgrade(boost::asio::ip::tcp::socket socket, Request req)
   const std::string token = request_token(req);
   const bool authorized = !token.empty() && token_ok_(token);
   const auto id = next_id_++;
+  WsOptions ws_options = options_.ws;
+  ws_options.auth_required_for_read = !options_.public_read;
   auto session = std::make_shared<WsSession>(
-      std::move(socket), id, options_.ws, authorized,
+      std::move(socket), id, ws_options, authorized,
       [this](WsSession& s, const json& m) { return handle_request(s, m); },
       [this](std::uint64_t closed_id, const std::string& reason) { on_closed(closed_id, reason); });
   {
@@ -116,6 +119,14 @@ std::vector<std::shared_ptr<WsSession>> StreamHub::sessions() const {
   for (const auto& [id, weak] : sessions_)
     if (auto s = weak.lock()) out.push_back(std::move(s));
   return out;
+}
+
+bool StreamHub::has_subscribers(const std::string& topic) const {
+  for (const auto& s : sessions()) {
+    const auto st = s->stats();
+    if (std::find(st.topics.begin(), st.topics.end(), topic) != st.topics.end()) return true;
+  }
+  return false;
 }
 
 std::size_t StreamHub::client_count() const {

@@ -45,6 +45,9 @@ class StreamHub : public UpgradeHandler {
 
   nlohmann::json stats() const;
   std::size_t client_count() const;
+  // Whether any connected client subscribes to `topic` (and may read it), e.g. to produce live
+  // frames only while someone watches.
+  bool has_subscribers(const std::string& topic) const;
   void close_all(const std::string& reason);
 
  private:

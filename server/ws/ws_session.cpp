@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "core/util/json_limits.hpp"
+
 namespace startle::server {
 namespace beast = boost::beast;
 namespace websocket = beast::websocket;
@@ -77,6 +79,7 @@ void WsSession::on_accept(beast::error_code ec) {
     return finish("handshake failed: " + ec.message());
   }
   open_ = true;
+  opened_at_ = Clock::now();
   spdlog::debug("ws {}: connected from {}", id_, remote_);
   do_read();
   arm_timer();
@@ -100,24 +103,42 @@ void WsSession::on_read(beast::error_code ec, std::size_t) {
     return finish(closing_ ? "closed by server" : "read failed: " + ec.message());
   }
   json reply;
-  if (!ws_.got_text()) {
-    reply = {{"type", "error"}, {"error", "binary messages are not accepted"}, {"detail", nullptr}};
-  } else {
-    const auto text = beast::buffers_to_string(read_buffer_.data());
-    json msg = json::parse(text, nullptr, false);
-    if (msg.is_discarded() || !msg.is_object())
-      reply = {{"type", "error"}, {"error", "bad JSON: a message must be a JSON object"}, {"detail", nullptr}};
-    else
-      reply = on_request_(*this, msg);
+  try {
+    reply = reply_to(beast::buffers_to_string(read_buffer_.data()), ws_.got_text());
+  } catch (...) {
+    // handle_request answers its own errors; this only catches what escapes it (bad_alloc, a
+    // bug): the client gets an error and the session goes on.
+    spdlog::error("ws {}: handling a message failed", id_);
+    reply = {{"type", "error"}, {"error", "internal error"}, {"detail", nullptr}};
   }
   read_buffer_.consume(read_buffer_.size());
   if (!reply.is_null()) {
     auto m = std::make_shared<OutMessage>();
     m->topic = kTopicReply;
-    m->text = std::make_shared<const std::string>(reply.dump());
+    m->text = std::make_shared<const std::string>(util::dump_safe(reply));
     enqueue(std::move(m));
   }
   if (!closing_) do_read();
+}
+
+json WsSession::reply_to(const std::string& text, bool is_text) {
+  if (!is_text) return {{"type", "error"}, {"error", "binary messages are not accepted"}, {"detail", nullptr}};
+  const auto parsed = util::parse_json_limited(text);
+  if (parsed.too_deep) return {{"type", "error"}, {"error", parsed.error}, {"detail", nullptr}};
+  if (!parsed.ok() || !parsed.value.is_object())
+    return {{"type", "error"}, {"error", "bad JSON: a message must be a JSON object"}, {"detail", nullptr}};
+  const json& msg = parsed.value;
+  if (awaiting_auth()) {
+    // A server with public_read off streams nothing until the client says who it is.
+    const std::string type = msg.contains("type") && msg["type"].is_string() ? msg["type"].get<std::string>() : "";
+    if (type != "auth" && type != "ping") {
+      json r = {{"type", "error"}, {"error", "operator token required: send {\"type\": \"auth\", \"token\": …} first"},
+                {"detail", {{"status", 401}}}};
+      if (msg.contains("id")) r["id"] = msg["id"];
+      return r;
+    }
+  }
+  return on_request_(*this, msg);
 }
 
 void WsSession::deliver(OutMessagePtr message) {
@@ -168,6 +189,7 @@ WsSessionStats WsSession::stats() const {
 void WsSession::enqueue(OutMessagePtr m) {
   if (closing_ || finished_) return;
   if (!m->topic.empty() && !subscribed(m->topic)) return;
+  if (!m->topic.empty() && m->topic != kTopicReply && awaiting_auth()) return;
   const auto now = Clock::now();
   if (m->droppable) {
     if (m->rate_limited) {
@@ -285,6 +307,11 @@ void WsSession::on_timer() {
       beast::error_code ignored;
       beast::get_lowest_layer(ws_).socket().close(ignored);
     }
+    return arm_timer();
+  }
+  if (awaiting_auth() && now - opened_at_ > options_.auth_timeout) {
+    close_now("no valid auth message within " + std::to_string(options_.auth_timeout.count()) + " ms",
+              websocket::close_code::policy_error);
     return arm_timer();
   }
   const bool event_waiting = queued_events_ > 0 || (in_flight_ && !in_flight_->droppable);

@@ -29,6 +29,8 @@ struct WsOptions {
   std::chrono::milliseconds event_write_timeout{5000};  // an event unwritable this long: disconnect
   std::chrono::milliseconds ping_interval{2000};
   std::size_t max_incoming_bytes = 64 * 1024;
+  bool auth_required_for_read = false;  // public_read off: nothing is streamed before a valid auth
+  std::chrono::milliseconds auth_timeout{10000};  // ... and a client that never sends one is closed
 };
 
 struct WsSessionStats {
@@ -74,6 +76,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void on_accept(boost::beast::error_code ec);
   void do_read();
   void on_read(boost::beast::error_code ec, std::size_t);
+  nlohmann::json reply_to(const std::string& text, bool is_text);
+  bool awaiting_auth() const { return options_.auth_required_for_read && !authorized_; }
   void enqueue(OutMessagePtr m);
   void do_write();
   void write_part();
@@ -99,7 +103,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   OutMessagePtr in_flight_;
   int part_ = 0;  // 0: text part, 1: binary part of in_flight_
   bool writing_ = false;
-  std::chrono::steady_clock::time_point write_started_;
+  std::chrono::steady_clock::time_point write_started_, opened_at_;
   bool open_ = false, closing_ = false, finished_ = false;
   std::string close_reason_;
   std::set<std::string> topics_;

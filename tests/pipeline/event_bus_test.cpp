@@ -33,7 +33,7 @@ TEST(EventBus, SlowSubscriberNeverBlocksPublisherNorDropsTrialEvents) {
 
   const auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < 200; ++i) {
-    bus.publish(make_event(event::kFrame, "t1", 0.0));
+    bus.publish(make_event(event::kFrame, "", 0.0));  // live camera frames (outside a trial) may go
     if (i % 20 == 0) bus.publish(make_event(event::kDetections, "t1", 0.0));
   }
   const auto took = std::chrono::steady_clock::now() - start;
@@ -44,6 +44,30 @@ TEST(EventBus, SlowSubscriberNeverBlocksPublisherNorDropsTrialEvents) {
   EXPECT_LE(frames.load(), 5);  // at most the queue bound (+1 being processed)
   EXPECT_GE(slow->dropped(), 190u);
   EXPECT_EQ(fast_count.load(), 210);
+}
+
+TEST(EventBus, ATrialsCapturedViewsAreNeverDroppedLiveFramesAre) {
+  EXPECT_FALSE(make_event(event::kFrame, "t1", 0.0).droppable());
+  EXPECT_TRUE(make_event(event::kFrame, "", 0.0).droppable());
+  EXPECT_TRUE(make_event(event::kAudioLevel, "", 0.0).droppable());
+  EXPECT_TRUE(make_event(event::kJoints, "t1", 0.0).droppable());
+
+  EventBus bus;
+  std::promise<void> release;
+  auto gate = release.get_future().share();
+  std::atomic<int> views{0}, live{0};
+  auto slow = bus.subscribe([&](const TrialEvent& e) {
+    gate.wait();
+    (e.trial_id.empty() ? live : views)++;
+  }, /*max_queued_droppable=*/2);
+  for (int i = 0; i < 100; ++i) {
+    bus.publish(make_event(event::kFrame, "", 0.0));
+    if (i % 33 == 0) bus.publish(make_event(event::kFrame, "t1", 0.0));  // a captured view amid a live stream
+  }
+  release.set_value();
+  bus.flush();
+  EXPECT_EQ(views.load(), 4);
+  EXPECT_LE(live.load(), 3);
 }
 
 TEST(EventBus, ThrowingSubscriberDoesNotStopDelivery) {

@@ -64,8 +64,8 @@ TEST(Api, ScenarioLibraryCrudWithUploads) {
   EXPECT_EQ(f.http->get("/api/scenarios/dog_left").json()["scenario"]["azimuth_deg"], 60);
 
   MultipartBuilder mp;
-  mp.field("scenario", R"({"sound": "bang.wav", "azimuth_deg": 30,
-                          "scene": {"objects": [{"photo": "cat.jpg", "class": "dog", "azimuth_deg": 30}]},
+  mp.field("scenario", R"({"sound": {"file": "bang.wav", "class": "dog_bark", "azimuth_deg": 30},
+                          "scene": {"objects": [{"photo": "cat.jpg", "object": "dog", "azimuth_deg": 30}]},
                           "expected_verdict": "dog"})")
       .file("sound", "bang.wav", "audio/wav", "RIFF-bang")
       .file("photo", "cat.jpg", "image/jpeg", "\xff\xd8jpeg\xff\xd9");
@@ -81,9 +81,11 @@ TEST(Api, ScenarioLibraryCrudWithUploads) {
   EXPECT_EQ(photo.header("content-type"), "image/jpeg");
   // Updating with JSON only keeps the uploaded files.
   auto updated = f.http->put_json("/api/scenarios/my_cat",
-                                  {{"sound", "bang.wav"}, {"azimuth_deg", 45}, {"expected_verdict", "dog"}}, f.token());
+                                  {{"sound", {{"file", "bang.wav"}, {"class", "dog_bark"}, {"azimuth_deg", 45}}},
+                                   {"scene", {{"objects", json::array()}}}, {"expected_verdict", "not in view"}},
+                                  f.token());
   EXPECT_EQ(updated.status, 200) << updated.body;
-  EXPECT_EQ(f.http->get("/api/scenarios/my_cat").json()["scenario"]["azimuth_deg"], 45);
+  EXPECT_EQ(f.http->get("/api/scenarios/my_cat").json()["scenario"]["sound"]["azimuth_deg"], 45);
   EXPECT_EQ(f.http->get("/api/scenarios").json()["scenarios"].size(), 3u);
 
   auto ws = f.ws();

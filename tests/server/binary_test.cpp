@@ -217,7 +217,7 @@ TEST(Binary, BadRequestsGetJsonErrorsAndTheServerStaysUp) {
   EXPECT_EQ(big_header.status, 431);
   EXPECT_TRUE(big_header.is_json_error());
   EXPECT_EQ(ws_upgrade_status(p.host(), p.port(), "/ws", {{"Origin", "http://evil.example"}}), 403);
-  EXPECT_EQ(ws_upgrade_status(p.host(), p.port(), "/ws?token=wrong-token", {}), 401);
+  EXPECT_EQ(ws_upgrade_status(p.host(), p.port(), "/ws", {{"Authorization", "Bearer wrong-token"}}), 401);
   EXPECT_EQ(ws_upgrade_status(p.host(), p.port(), "/other", {}), 404);
   if (controller) {
     // The busy trial is stopped; it ends aborted by the operator, and control works again.
@@ -328,7 +328,7 @@ TEST(Binary, KillDashNineThenRestartKeepsEverythingCommitted) {
   auto list = c.get("/api/sessions").json()["sessions"];
   EXPECT_EQ(list.size(), ids.size());
   for (std::size_t i = 0; i < ids.size(); ++i) {
-    auto s = c.get("/api/sessions/" + ids[i]);
+    auto s = c.get("/api/sessions/" + ids[i], HttpClient::auth(read_token(site)));
     ASSERT_EQ(s.status, 200) << ids[i];
     EXPECT_EQ(s.json()["participant"], "P" + std::to_string(i));
     ASSERT_EQ(s.json()["surveys"].size(), 1u);

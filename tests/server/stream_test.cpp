@@ -128,7 +128,7 @@ TEST(Stream, ControlMessagesNeedTheToken) {
   EXPECT_EQ((*run)["result"]["trial_id"].get<std::string>().rfind("t-test-", 0), 0u);
   EXPECT_TRUE(ws->read_type("trial_done", 20s));
   // A token given at the handshake authorises control at once.
-  auto ws2 = f.ws({}, "/ws?token=" + f.token());
+  auto ws2 = f.ws(HttpClient::auth(f.token()));
   ws2->send_json({{"type", "control"}, {"action", "disarm"}});
   auto res2 = ws2->read_type("control_result");
   ASSERT_TRUE(res2);
@@ -160,15 +160,36 @@ TEST(Stream, OriginAndTokenAreCheckedAtTheHandshake) {
   EXPECT_EQ(ws_upgrade_status("127.0.0.1", port, "/ws", {{"Origin", "http://evil.example"}}), 403);
   EXPECT_EQ(ws_upgrade_status("127.0.0.1", port, "/ws", {{"Origin", "http://" + self}, {"Host", self}}), 101);
   EXPECT_EQ(ws_upgrade_status("127.0.0.1", port, "/ws", {{"Origin", "http://dashboard.example"}}), 101);
-  EXPECT_EQ(ws_upgrade_status("127.0.0.1", port, "/ws?token=not-the-token", {}), 401);
+  EXPECT_EQ(ws_upgrade_status("127.0.0.1", port, "/ws", HttpClient::auth("not-the-token")), 401);
   EXPECT_EQ(ws_upgrade_status("127.0.0.1", port, "/elsewhere", {}), 404);
 }
 
-TEST(Stream, PrivateReadNeedsTheTokenForTheStream) {
+TEST(Stream, PrivateReadStreamsNothingBeforeAValidAuthMessage) {
   ServerFixture f("stream-private", {{"public_read", false}});
-  EXPECT_EQ(ws_upgrade_status("127.0.0.1", f.app->port(), "/ws", {}), 401);
-  EXPECT_EQ(ws_upgrade_status("127.0.0.1", f.app->port(), "/ws?token=" + f.token(), {}), 101);
+  // Browsers cannot send headers on a WebSocket: the handshake is accepted, but nothing is
+  // streamed and nothing but auth/ping is answered until the first valid auth message.
+  EXPECT_EQ(ws_upgrade_status("127.0.0.1", f.app->port(), "/ws", {}), 101);
+  EXPECT_EQ(ws_upgrade_status("127.0.0.1", f.app->port(), "/ws", HttpClient::auth(f.token())), 101);
+  auto ws = f.ws();
+  ws->send_json({{"type", "subscribe"}, {"topics", {"state"}}});
+  auto refused = ws->read_type("error");
+  ASSERT_TRUE(refused);
+  EXPECT_EQ((*refused)["detail"]["status"], 401);
+  f.bus.publish(pipeline::TrialEvent{"state", "", 0.0, 0, {{"state", "idle"}}});
+  f.bus.flush();
+  ws->send_json({{"type", "auth"}, {"token", "wrong-token"}});
+  ASSERT_TRUE(ws->read_type("error"));
+  ws->send_json({{"type", "auth"}, {"token", f.token()}});
+  auto next = ws->read(std::chrono::seconds(10));
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->json().value("type", ""), "auth") << "the state event published before auth reached the client";
+  f.bus.publish(pipeline::TrialEvent{"state", "", 0.0, 0, {{"state", "idle"}}});
+  f.bus.flush();
+  EXPECT_TRUE(ws->read_type("state"));
+  // The token is never taken from a URL.
   EXPECT_EQ(f.http->get("/api/trials").status, 401);
+  EXPECT_EQ(f.http->get("/api/trials?token=" + f.token()).status, 401);
+  EXPECT_EQ(f.http->get("/api/trials", {{"X-Startle-Token", f.token()}}).status, 401);
   EXPECT_EQ(f.http->get("/api/trials", HttpClient::auth(f.token())).status, 200);
   EXPECT_EQ(f.http->get("/api/health").status, 200);
 }

@@ -52,8 +52,11 @@ class TestController : public server::TrialController {
     ss << in.rdbuf();
     auto s = nlohmann::json::parse(ss.str(), nullptr, false);
     if (s.is_discarded() || !s.is_object()) throw server::ControlError(server::ControlError::Kind::invalid, "bad scenario");
+    // The scenario file format (sound.azimuth_deg), or the fixtures' flat shorthand.
+    const double azimuth = s.contains("sound") && s["sound"].is_object() ? s["sound"].value("azimuth_deg", 0.0)
+                                                                        : s.value("azimuth_deg", 0.0);
     return start(file.stem().string() == "scenario" ? file.parent_path().filename().string() : file.stem().string(),
-                 s.value("azimuth_deg", 0.0), s.value("expected_verdict", "dog"), o.seed.value_or(1));
+                 azimuth, s.value("expected_verdict", "dog"), o.seed.value_or(1));
   }
 
   std::string trigger(const server::TriggerRequest& r) override {

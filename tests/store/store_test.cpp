@@ -123,6 +123,12 @@ TEST(Store, FiltersAndPagesTrials) {
   f = {};
   f.verdict = "not in view";
   EXPECT_EQ(s.trials(f)["total"], 3);  // 0, 3, 6
+  f.verdict = "Not In";  // any case, a part of it
+  EXPECT_EQ(s.trials(f)["total"], 3);
+  f.verdict = "DOG";
+  EXPECT_EQ(s.trials(f)["total"], 4);
+  f.verdict = "cat";
+  EXPECT_EQ(s.trials(f)["total"], 0);
   f = {};
   f.status = "aborted";
   auto aborted = s.trials(f);

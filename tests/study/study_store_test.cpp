@@ -92,7 +92,13 @@ TEST(StudyStore, ParticipantFlowAndAppendOnlyAnswers) {
     store.append_answer(token_expert, "Q1", 5);  // a change: a new row
     EXPECT_EQ(kind_of([&] { store.record_completion(token_expert); }), st::StudyError::Kind::invalid);  // Q2 required
     store.append_answer(token_expert, "Q2", 1);
-    store.append_comment(token_expert, "The robot looked surprised.");
+    const auto first = store.append_comment(token_expert, "The robot looked surprised.");
+    const auto again = store.append_comment(token_expert, "The robot looked surprised.");  // sent twice
+    EXPECT_EQ(again.id, first.id);
+    EXPECT_EQ(store.comments(study_id).size(), 1u);
+    const auto changed = store.append_comment(token_expert, "The robot looked very surprised.");
+    EXPECT_NE(changed.id, first.id);
+    EXPECT_EQ(store.comments(study_id).size(), 2u);
     store.record_completion(token_expert);
     // A used link cannot change anything any more.
     EXPECT_EQ(kind_of([&] { store.append_answer(token_expert, "Q3", 3); }), st::StudyError::Kind::conflict);

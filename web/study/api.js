@@ -1,19 +1,13 @@
-// Small fetch helpers shared by the study pages: JSON in/out, server errors as exceptions
-// carrying the status and the server's message, and the operator token kept per tab.
-export class ApiError extends Error {
-  constructor(status, message, detail) { super(message); this.status = status; this.detail = detail; }
-}
+// The study pages' helpers, on the dashboard's one REST client (dash/rest.js: JSON in/out,
+// Bearer token, ApiError with the status and the server's message) and its token storage
+// (dash/token.js: this tab's sessionStorage, #token=… taken once from the address).
+import { ApiError, Rest } from '../dash/rest.js';
+import { getToken, storeToken, takeTokenFromHash } from '../dash/token.js';
+
+export { ApiError };
 
 export async function api(path, { method = 'GET', body, token } = {}) {
-  const headers = {};
-  if (body !== undefined) headers['Content-Type'] = 'application/json';
-  if (token) headers.Authorization = `Bearer ${token}`;
-  const res = await fetch(path, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
-  const text = await res.text();
-  let data = null;
-  try { data = text ? JSON.parse(text) : null; } catch { data = text; }
-  if (!res.ok) throw new ApiError(res.status, (data && data.error) || `HTTP ${res.status}`, data && data.detail);
-  return data;
+  return new Rest(() => token || '').request(path, { method, json: body });
 }
 
 // Downloads an authenticated resource as a file.
@@ -34,23 +28,18 @@ export function saveBlob(blob, filename) {
   setTimeout(() => URL.revokeObjectURL(url), 1000);
 }
 
-const TOKEN_KEY = 'startle.operator_token';
-
 // The operator token: from the URL fragment (#token=…, then removed from the address bar),
 // else what this tab stored before.
 export function operatorToken() {
-  const hash = new URLSearchParams(location.hash.slice(1));
-  const fromHash = hash.get('token');
+  const fromHash = takeTokenFromHash();
   if (fromHash) {
-    sessionStorage.setItem(TOKEN_KEY, fromHash);
-    hash.delete('token');
-    history.replaceState(null, '', location.pathname + location.search + (hash.toString() ? `#${hash}` : ''));
+    storeToken(fromHash);
     return fromHash;
   }
-  return sessionStorage.getItem(TOKEN_KEY) || '';
+  return getToken();
 }
 
-export function setOperatorToken(token) { sessionStorage.setItem(TOKEN_KEY, token); }
+export function setOperatorToken(token) { storeToken(token); }
 
 export function el(tag, attrs = {}, ...children) {
   const node = document.createElement(tag);

@@ -65,11 +65,15 @@ function renderVideos() {
   });
 }
 
+// Sent on blur and again before submit: one request at a time, so that a blur caused by the
+// submit click and the submit itself do not both store the same text.
+let commentInFlight = null;
 async function sendComment() {
+  if (commentInFlight) await commentInFlight.catch(() => {});
   const text = $('comment').value.trim();
   if (!view.options.comment || !text || text === commentSent) return;
-  await api(`${base}/comment`, { method: 'POST', body: { text } });
-  commentSent = text;
+  commentInFlight = api(`${base}/comment`, { method: 'POST', body: { text } }).then(() => { commentSent = text; });
+  try { await commentInFlight; } finally { commentInFlight = null; }
 }
 
 async function submit() {

@@ -1,6 +1,8 @@
-// Operator controls: token entry (asked once per tab), arm/disarm, stop, e-stop, fear-class mode,
-// sensitivity, and a trial triggered from an uploaded or recorded sound with an azimuth. Every
-// control is disabled until the server has accepted the token.
+// Operator controls: token entry (asked once per tab), arm/disarm, stop, e-stop and its reset,
+// fear-class mode, sensitivity, and a trial triggered from an uploaded or recorded sound with an
+// azimuth. Every control is disabled until the server has accepted the token and while the
+// stream is down (what they show may be stale); while the server's E-STOP is latched the banner
+// says so and everything that would move the robot (class "moves") stays disabled.
 import { getToken, setToken, clearToken, onTokenChange } from './token.js';
 import { recordWav } from './wav_recorder.js';
 
@@ -10,6 +12,9 @@ export class Controls {
     this.rest = rest;
     this.say = onMessage;
     this.recorded = null;
+    this.connected = false;
+    this.estop = { latched: false };
+    this.banner = document.getElementById('estop-banner');
     const $ = (s) => root.querySelector(s);
     this.$ = $;
     $('#token-form').addEventListener('submit', async (ev) => {
@@ -27,6 +32,7 @@ export class Controls {
     action('#disarm', '/api/control/disarm');
     action('#stop', '/api/control/stop', { reason: 'operator stop' });
     action('#estop', '/api/control/estop');
+    this.banner?.querySelector('#estop-reset').addEventListener('click', () => this.act('/api/control/reset'));
     $('#fear-mode').addEventListener('change', () => this.updateFearForm());
     $('#fear-form').addEventListener('submit', (ev) => { ev.preventDefault(); this.setFearMode(); });
     $('#sensitivity').addEventListener('change', () => this.setSensitivity());
@@ -38,9 +44,19 @@ export class Controls {
 
   authorized() { return Boolean(getToken()); }
 
+  latched() { return Boolean(this.estop?.latched); }
+
   refreshEnabled() {
     const ok = this.authorized();
-    for (const el of document.querySelectorAll('.op')) el.disabled = !ok;
+    const live = ok && this.connected;
+    for (const el of document.querySelectorAll('.op')) el.disabled = !live || (this.latched() && el.classList.contains('moves'));
+    const reset = this.banner?.querySelector('#estop-reset');
+    if (reset) {
+      reset.disabled = !live;
+      reset.title = live ? '' : (ok ? 'the server is not connected' : 'enter the operator token to reset');
+    }
+    const offline = this.$('#controls-offline');
+    if (offline) offline.hidden = this.connected;
     this.$('#token-state').textContent = ok ? 'operator: signed in' : 'read-only (enter the operator token)';
     this.$('#token-state').className = ok ? 'signed-in' : 'read-only';
     this.$('#token-form').hidden = ok;
@@ -48,12 +64,49 @@ export class Controls {
     this.updateFearForm();
   }
 
+  // The stream's state: controls act on a server the page can see, never on a stale view.
+  setConnected(connected) {
+    this.connected = connected;
+    this.refreshEnabled();
+  }
+
+  // The server's E-STOP latch ({latched, since, reason, source}) from /api/state or a state event.
+  showEstop(latch) {
+    if (!latch) return;
+    const was = this.latched();
+    this.estop = latch;
+    if (this.banner) {
+      this.banner.hidden = !latch.latched;
+      this.banner.dataset.latched = String(Boolean(latch.latched));
+      if (latch.latched) {
+        const since = latch.since ? new Date(latch.since).toLocaleTimeString() : 'before this server started';
+        this.banner.querySelector('.estop-detail').textContent =
+          `since ${since}${latch.reason && latch.reason !== 'emergency stop' ? ` (${latch.reason})` : ''}. ` +
+          'Runs, triggers and arming are refused until an operator resets it.';
+      }
+    }
+    document.body.classList.toggle('estop-latched', this.latched());
+    if (was !== this.latched()) this.say(this.latched() ? 'E-STOP latched' : 'E-STOP reset');
+    this.refreshEnabled();
+  }
+
   // Reflects the controller state from /api/state or a state event.
   showState(controller, fearClasses) {
     const s = this.$('#controller-state');
     if (!controller) { s.textContent = 'fear module not running on this server'; s.dataset.state = 'none'; return; }
-    s.textContent = `${controller.state}${controller.armed ? ' · armed' : ''}`;
+    if (!controller.state) return;
+    // "armed" is a state of its own; other states say "· armed" when the next loud sound would
+    // start a trial once this one is over.
+    s.textContent = controller.state === 'armed' || !controller.armed ? controller.state : `${controller.state} · armed`;
     s.dataset.state = controller.state;
+    s.dataset.armed = String(Boolean(controller.armed));
+    const explain = this.$('#armed-explain');
+    if (explain) {
+      explain.textContent = controller.armed
+        ? 'Armed: a loud sound in the room starts a trial.'
+        : 'Disarmed: loud sounds in the room are ignored.';
+      explain.textContent += ' Scenario runs and triggers work either way, unless the E-STOP is latched.';
+    }
     if (fearClasses?.length) {
       const sel = this.$('#fear-class');
       if (sel.options.length !== fearClasses.length) sel.replaceChildren(...fearClasses.map((c) => new Option(c, c)));

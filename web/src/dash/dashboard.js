@@ -1,7 +1,7 @@
 // The live dashboard: connection + token handling, the current trial (from /ws), operator
 // controls, the scenario library and the history list.
 import { Rest } from './rest.js';
-import { getToken, onTokenChange, setToken, takeTokenFromHash } from './token.js';
+import { getToken, setToken, takeTokenFromHash } from './token.js';
 import { WsClient } from './ws_client.js';
 import { connectionBadge } from './connection_badge.js';
 import { TrialView } from './trial_view.js';
@@ -29,17 +29,39 @@ const history = new History(document.getElementById('history-panel'), rest);
 const scenarios = new ScenarioLibrary(document.getElementById('scenario-panel'), rest, {
   onMessage: say,
   onList: (items) => {
+    controls.refreshEnabled();  // the new run buttons follow token, connection and E-STOP
     const scene = document.getElementById('trigger-scene');
     scene.replaceChildren(new Option('(current view)', ''), ...items.map((s) => new Option(s.name, s.name)));
     history.loadFilterOptions(items).catch((err) => say(`sessions: ${err.message}`, true));
   },
 });
-onTokenChange(() => { for (const b of document.querySelectorAll('.run-scenario')) b.disabled = !getToken(); });
-
 async function refreshState() {
   const s = await rest.get('/api/state');
   controls.showState(s.controller, s.fear_classes);
+  controls.showEstop(s.estop);
+  document.getElementById('restart-notice').hidden = !s.disarmed_by_restart;
   document.getElementById('session').textContent = s.active_session ? `session ${s.active_session}` : 'no active session';
+  return s;
+}
+
+// Catch-up: the running trial (else the last one) as the store has it so far — views, boxes,
+// pie, plan, verdict — so that a reload or a reconnect mid-trial shows what already happened;
+// the stream fills in the rest (events seen twice are skipped by seq).
+let catchingUp = null;
+async function catchUp(state) {
+  const id = state?.controller?.trial || (await rest.get('/api/trials?limit=1')).trials?.[0]?.id;
+  // A trial the stream is showing live that is not this one started since: it stays.
+  const followingAnother = () => view.trialId && view.trialId !== id && !view.root.dataset.done;
+  if (!id || followingAnother()) return;
+  const t = await rest.get(`/api/trials/${encodeURIComponent(id)}`);
+  if (followingAnother()) return;
+  await view.loadStored(t);
+  if (view.trialId === t.id) view.root.dataset.caughtUp = t.id;
+}
+function catchUpSoon(state) {
+  if (catchingUp) return catchingUp;
+  catchingUp = catchUp(state).catch((err) => say(`catch-up: ${err.message}`, true)).finally(() => { catchingUp = null; });
+  return catchingUp;
 }
 
 let historyTimer = null;
@@ -52,22 +74,25 @@ const badge = connectionBadge(document.getElementById('connection'));
 new WsClient({
   topics: ['trial', 'state', 'frames', 'joints', 'audio_level'],
   rates: { frames: 10, joints: 25, audio_level: 20 },
+  tokenSource: () => getToken() || '',
   onState: (state, connections) => {
     badge(state, connections);
+    controls.setConnected(state === 'open');
     // After a (re)connect, catch up with what happened while the stream was down.
     if (state === 'open') {
-      refreshState().catch((err) => say(`state: ${err.message}`, true));
+      refreshState().then((s) => catchUpSoon(s)).catch((err) => say(`state: ${err.message}`, true));
       refreshHistorySoon();
     }
   },
   onMessage: (m) => {
     if (m.type === 'state') {
       controls.showState({ state: m.state, armed: m.armed });
+      if (m.estop) controls.showEstop(m.estop);
       refreshState().catch(() => {});
       return;
     }
     if (m.type === 'audio_level') {
-      if (Number.isFinite(m.level_dbfs)) view.sound.setLevel(m.level_dbfs);
+      view.sound.setLive(m);
       return;
     }
     if (m.type === 'frame' && (m.view === -1 || !m.trial)) return;  // live view: the binary half follows

@@ -6,6 +6,7 @@ const FLOOR_DB = -90;
 export class SoundPanel {
   constructor(root) {
     this.meter = root.querySelector('.meter-fill');
+    this.peakMark = root.querySelector('.meter-peak');
     this.meterText = root.querySelector('.meter-text');
     this.timeline = root.querySelector('canvas.timeline');
     this.polar = root.querySelector('canvas.polar');
@@ -25,6 +26,25 @@ export class SoundPanel {
     this.drawTimeline();
   }
 
+  // A live audio_level message: RMS and peak dBFS per microphone, ~10 per second.
+  setLive(m) {
+    const rms = Array.isArray(m.rms_dbfs) ? m.rms_dbfs : [];
+    const peak = Array.isArray(m.peak_dbfs) ? m.peak_dbfs : [];
+    if (!rms.length) return;
+    const loudest = Math.max(...rms);
+    this.setLevel(loudest, 'live RMS');
+    const names = ['front', 'rear', 'left', 'right'];
+    const top = peak.length ? Math.max(...peak) : NaN;
+    this.meterText.textContent += `${Number.isFinite(top) ? `, peak ${top.toFixed(1)}` : ''} · ` +
+      rms.map((r, i) => `${names[i] ?? i} ${r.toFixed(0)}`).join(' ');
+    this.meter.parentElement.dataset.live = String(Number(this.meter.parentElement.dataset.live || 0) + 1);
+    if (this.peakMark && Number.isFinite(top)) {
+      const frac = Math.max(0, Math.min(1, (top - FLOOR_DB) / -FLOOR_DB));
+      this.peakMark.style.left = `${(frac * 100).toFixed(1)}%`;
+      this.peakMark.hidden = false;
+    }
+  }
+
   setLevel(dbfs, label = 'level') {
     const v = Number.isFinite(dbfs) ? dbfs : FLOOR_DB;
     const frac = Math.max(0, Math.min(1, (v - FLOOR_DB) / -FLOOR_DB));
@@ -36,9 +56,10 @@ export class SoundPanel {
   onLoudSound(e) {
     if (e.ignored) return;
     this.onset = e;
-    this.setLevel(e.level_dbfs, 'onset');
+    if (!Number(this.meter.parentElement.dataset.live)) this.setLevel(e.level_dbfs, 'onset');
     const truth = Number.isFinite(e.true_azimuth_deg) ? `, true ${e.true_azimuth_deg.toFixed(1)}°` : '';
-    this.polarText.textContent = `estimated ${e.azimuth_deg.toFixed(1)}°${truth}, confidence ${(e.confidence * 100).toFixed(0)} %`;
+    const level = Number.isFinite(e.level_dbfs) ? `, onset ${e.level_dbfs.toFixed(1)} dBFS` : '';
+    this.polarText.textContent = `estimated ${e.azimuth_deg.toFixed(1)}°${truth}, confidence ${(e.confidence * 100).toFixed(0)} %${level}`;
     this.drawPolar();
     this.mark(0, 'onset');
   }

@@ -27,19 +27,28 @@ function mean(v) {
 export class TimingTable {
   constructor(tbody) { this.tbody = tbody; this.clear(); }
 
-  clear() { this.render(null); }
+  clear() { this.partial = {}; this.render(null); }
+
+  // While the trial runs: the stages known so far (from its events), the rest "–"; the final
+  // timings event replaces them all.
+  update(fields) {
+    if (this.tbody.dataset.state === 'ready') return;
+    Object.assign(this.partial, fields);
+    this.render(this.partial, true);
+  }
 
   // timings: StageTimings JSON (milliseconds).
-  render(timings) {
+  render(timings, partial = false) {
     this.tbody.replaceChildren();
-    this.tbody.dataset.state = timings ? 'ready' : 'empty';
+    this.tbody.dataset.state = !timings ? 'empty' : partial ? 'partial' : 'ready';
     for (const [label, get, paper] of ROWS) {
       const tr = document.createElement('tr');
       tr.dataset.label = label;
       const ms = timings ? get(timings) : undefined;
-      const cells = [label,
-        !timings ? '…' : ms === undefined ? 'n/a (sim)' : ms < 0 ? 'not reached' : (ms / 1000).toFixed(3),
-        paper === undefined ? '' : paper.toFixed(3)];
+      const value = partial
+        ? (ms === undefined || !Number.isFinite(ms) || ms < 0 ? '–' : (ms / 1000).toFixed(3))
+        : ms === undefined ? 'n/a (sim)' : ms < 0 ? 'not reached' : (ms / 1000).toFixed(3);
+      const cells = [label, !timings ? '…' : value, paper === undefined ? '' : paper.toFixed(3)];
       for (const [i, text] of cells.entries()) {
         const td = document.createElement('td');
         td.textContent = text;

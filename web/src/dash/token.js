@@ -18,6 +18,12 @@ export async function setToken(token) {
   return true;
 }
 
+// Keeps `token` for this tab without asking the server (the study pages check it on first use).
+export function storeToken(token) {
+  sessionStorage.setItem(KEY, token);
+  notify();
+}
+
 export function clearToken() {
   sessionStorage.removeItem(KEY);
   notify();

@@ -24,11 +24,13 @@ export class TrajectoryPlot {
       container.append(cell);
       this.charts.set(name, new Chart(canvas, {
         type: 'line',
+        // Chart.js draws the lowest `order` last, i.e. on top: the executed angles over the plan
+        // (where they follow it closely the plan would otherwise hide them), limits underneath.
         data: { datasets: [
-          { label: 'planned', data: [], borderColor: '#3b6fd8', borderWidth: 1.5, pointRadius: 0 },
-          { label: 'executed', data: [], borderColor: '#e0803a', borderWidth: 1.5, pointRadius: 0, borderDash: [] },
-          { label: 'limits', data: [], borderColor: '#c2412d', borderWidth: 1, pointRadius: 0, borderDash: [4, 3] },
-          { label: '', data: [], borderColor: '#c2412d', borderWidth: 1, pointRadius: 0, borderDash: [4, 3] },
+          { label: 'planned', data: [], borderColor: '#3b6fd8', borderWidth: 1.5, pointRadius: 0, order: 1 },
+          { label: 'executed', data: [], borderColor: '#e0803a', borderWidth: 2, pointRadius: 0, borderDash: [], order: 0 },
+          { label: 'limits', data: [], borderColor: '#c2412d', borderWidth: 1, pointRadius: 0, borderDash: [4, 3], order: 2 },
+          { label: '', data: [], borderColor: '#c2412d', borderWidth: 1, pointRadius: 0, borderDash: [4, 3], order: 2 },
         ] },
         options: {
           animation: false, responsive: true, maintainAspectRatio: false, parsing: false, normalized: true,
@@ -85,8 +87,11 @@ export class TrajectoryPlot {
     for (const name of ARM_JOINTS) {
       const a = event.angles?.[name];
       if (typeof a !== 'number') continue;
-      this.executed.get(name).push({ x: event.t, y: a * DEG });
-      n = this.executed.get(name).length;
+      const points = this.executed.get(name);
+      points.push({ x: event.t, y: a * DEG });
+      // Stored and live samples can arrive out of order after a catch-up: keep the line in time order.
+      if (points.length > 1 && points.at(-2).x > event.t) points.sort((p, q) => p.x - q.x);
+      n = points.length;
     }
     if (n) this.container.dataset.executed = String(n);
     this.scheduleRedraw();
@@ -113,6 +118,8 @@ export class TrajectoryPlot {
       chart.options.scales.x.min = x0;
       chart.options.scales.x.max = x1;
       chart.update('none');
+      // What the chart draws last (on top), for tests and for anyone inspecting the page.
+      chart.canvas.dataset.top = chart.getSortedVisibleDatasetMetas()[0]?.label ?? '';
     }
   }
 }

@@ -14,7 +14,7 @@ export function trialLayout({ live = false } = {}) {
       <p class="verdict">–</p><p class="verdict-detail"></p><p class="sentence"></p>
       <audio controls preload="none" hidden></audio></section>
     <section class="panel sound-panel"><h3>Sound</h3>
-      <div class="meter"><div class="meter-fill"></div></div><p class="meter-text"></p>
+      <div class="meter"><div class="meter-fill"></div><div class="meter-peak" hidden></div></div><p class="meter-text"></p>
       <canvas class="timeline"></canvas>
       <div class="sound-grid"><div><canvas class="polar"></canvas><p class="polar-text small"></p></div>
         <div class="class-bars"></div></div></section>

@@ -2,7 +2,7 @@
 // the captured images come from the trial's media, and every media file is linked.
 import { Rest, mediaUrl } from './rest.js';
 import { getToken } from './token.js';
-import { TrialView, flatten } from './trial_view.js';
+import { TrialView } from './trial_view.js';
 import { loadRobotModel } from './robot_model.js';
 
 const rest = new Rest(getToken);
@@ -15,17 +15,14 @@ async function main() {
   const view = new TrialView(root, { live: false });
   try { view.setRobotModel(await loadRobotModel(rest)); } catch (err) { status.textContent = `robot model: ${err.message}`; }
   const t = await rest.get(`/api/trials/${encodeURIComponent(id)}`);
-  view.reset(t.id);
   document.title = `startle · trial ${t.id}`;
   const meta = document.getElementById('trial-meta');
   const started = new Date(t.started_at * 1000).toLocaleString();
   meta.textContent = `${t.scenario || '(trigger)'} · ${t.status}${t.abort_reason ? ` (${t.abort_reason})` : ''} · started ${started}` +
     `${t.session_id ? ` · session ${t.session_id}` : ''}`;
-  for (const e of t.events) view.handle(flatten(t.id, e));
+  await view.loadStored(t);
+  showSeed(t);
   if (t.status !== 'done' && t.status !== 'aborted') root.dataset.done = t.status;
-  const images = new Set(t.media.map((m) => m.name));
-  await Promise.all([0, 1, 2].map((i) => (images.has(`view${i}.jpg`)
-    ? view.views[i].setImageUrl(mediaUrl(t.id, `view${i}.jpg`)) : Promise.resolve())));
   const list = document.getElementById('media-list');
   list.replaceChildren(...t.media.map((m) => {
     const li = document.createElement('li');
@@ -43,6 +40,30 @@ async function main() {
   }));
   status.textContent = `${t.events.length} events replayed`;
   root.dataset.loaded = 'yes';
+}
+
+// The trial's seed (stored with it) and, for a scenario trial, a replay: the same scenario with
+// the same seed gives the same fear class and arm motion.
+function showSeed(t) {
+  const seed = t.info?.seed;
+  if (seed === undefined || seed === null) return;
+  document.getElementById('seed-row').hidden = false;
+  document.getElementById('trial-seed').textContent = String(seed);
+  const button = document.getElementById('replay-seed');
+  const state = document.getElementById('replay-state');
+  if (!t.scenario) { button.hidden = true; state.textContent = '(a trigger: replay it from the dashboard with its sound and this seed)'; return; }
+  button.disabled = !getToken();
+  if (!getToken()) state.textContent = 'sign in on the dashboard (this tab) to replay';
+  button.addEventListener('click', async () => {
+    try {
+      const r = await rest.post(`/api/scenarios/${encodeURIComponent(t.scenario)}/run`, { seed });
+      state.innerHTML = '';
+      const a = document.createElement('a');
+      a.href = `trial.html?id=${encodeURIComponent(r.trial_id)}`;
+      a.textContent = `started trial ${r.trial_id}`;
+      state.append(a);
+    } catch (err) { state.textContent = `${err.message} (HTTP ${err.status})`; state.className = 'error'; }
+  });
 }
 
 main().catch((err) => { status.textContent = `cannot load the trial: ${err.message}`; status.className = 'error'; });

@@ -7,6 +7,7 @@ import { Arms3D } from './arms_3d.js';
 import { SoundPanel } from './sound_panel.js';
 import { VerdictPanel } from './verdict_panel.js';
 import { TimingTable } from './timing_table.js';
+import { mediaUrl } from './rest.js';
 
 const VIEW_NAMES = ['θ', 'θ − 15°', 'θ + 15°'];
 
@@ -26,6 +27,8 @@ export class TrialView {
     root.querySelector('.replay-arms')?.addEventListener('click', () => this.arms.replay());
     this.trialId = null;
     this.pendingFrames = new Map();  // frame_id → view, from the JSON half of a frame message
+    this.seen = new Set();           // seq of the events applied for this trial (live and stored may overlap)
+    this.detectionMs = [];           // per view, for the timing table while the trial runs
   }
 
   setRobotModel(model) {
@@ -35,6 +38,8 @@ export class TrialView {
 
   reset(trialId) {
     this.trialId = trialId;
+    this.seen = new Set();
+    this.detectionMs = [];
     this.root.dataset.trial = trialId || '';
     this.root.dataset.done = '';
     this.views.forEach((v, i) => { v.clear(); v.setTitle(`view ${i}: ${VIEW_NAMES[i]}`); });
@@ -53,14 +58,20 @@ export class TrialView {
       if (!this.live) return false;
       this.reset(e.trial);
     }
+    if (Number.isFinite(e.seq)) {
+      if (this.seen.has(e.seq)) return true;  // already shown (a stored event the stream also sent)
+      this.seen.add(e.seq);
+    }
     const rel = Number.isFinite(e.t) ? e.t : undefined;
     switch (e.type) {
       case 'trial_started':
         this.header.textContent = `trial ${e.trial} · ${e.scenario || e.source} · seed ${e.seed} · ${e.robot}`;
         this.verdict.setExpected(e.expected_verdict);
+        if (rel !== undefined) this.timings.update({ onset_to_first_command_ms: rel * 1000 });  // exact at the end
         break;
       case 'loud_sound': this.sound.onLoudSound(e); break;
       case 'motion_planned':
+        if (rel !== undefined) this.timings.update({ onset_to_arm_command_ms: rel * 1000 });
         this.trajectory.setPlanned(e);
         this.arms.setTrajectory(e.joints);
         this.sound.mark(rel, 'arms');
@@ -78,17 +89,30 @@ export class TrialView {
         }
         break;
       case 'detections':
-        if (e.view >= 0 && e.view < 3) this.views[e.view].setDetections(e);
+        if (e.view >= 0 && e.view < 3) {
+          this.views[e.view].setDetections(e);
+          if (Number.isFinite(e.detection_ms)) {
+            this.detectionMs[e.view] = e.detection_ms;
+            this.timings.update({ detection_ms: this.detectionMs.filter((x) => x !== undefined) });
+          }
+        }
         break;
-      case 'sound_classes': this.sound.onClasses(e); this.sound.mark(rel, 'classes'); break;
+      case 'sound_classes':
+        this.sound.onClasses(e);
+        this.sound.mark(rel, 'classes');
+        if (Number.isFinite(e.classification_ms)) this.timings.update({ classification_ms: e.classification_ms });
+        break;
       case 'scores': this.pie.setScores(e); break;
       case 'verdict':
+        if (rel !== undefined) this.timings.update({ onset_to_verdict_ms: rel * 1000 });
         this.verdict.setVerdict(e);
         this.pie.setVerdict(e);
         for (const v of this.views) v.setHighlight(e.in_view ? e.object : null);
         this.sound.mark(rel, 'verdict');
         break;
-      case 'speech': this.verdict.setSpeech(e.trial, e, { autoplay: this.live }); break;
+      case 'speech':
+        this.verdict.setSpeech(e.trial, e, { autoplay: this.live });
+        break;
       case 'timings': this.timings.render(e); break;
       case 'trial_done':
         if (e.timings_ms && this.timings.tbody.dataset.state !== 'ready') this.timings.render(e.timings_ms);
@@ -101,6 +125,24 @@ export class TrialView {
       default: break;
     }
     return true;
+  }
+
+  // Everything the store has of a trial (GET /api/trials/{id}): its events so far and the views'
+  // images from its media. Used by the stored-trial page and by the dashboard to catch up with
+  // the running or last trial after a (re)load; live events that overlap are skipped by seq.
+  async loadStored(t) {
+    if (t.id !== this.trialId) this.reset(t.id);
+    for (const e of t.events) this.handle(flatten(t.id, e));
+    const images = new Set((t.media || []).map((m) => m.name));
+    await Promise.all([0, 1, 2].map(async (i) => {
+      if (!images.has(`view${i}.jpg`) || this.views[i].canvas.dataset.image === 'loaded') return;
+      try {
+        const res = await fetch(mediaUrl(t.id, `view${i}.jpg`));
+        if (!res.ok) throw new Error(`view ${i} image: HTTP ${res.status}`);
+        const bitmap = await createImageBitmap(await res.blob());
+        if (this.trialId === t.id) this.views[i].setImage(bitmap);  // unless a newer trial took over meanwhile
+      } catch (err) { console.warn(err.message); }
+    }));
   }
 
   // The binary half of a live frame message.

@@ -31,7 +31,7 @@ export class VerdictPanel {
     const match = expected ? (expected === v.verdict ? 'match' : 'mismatch') : '';
     this.verdict.className = `verdict ${match}`;
     const parts = [];
-    if (v.in_view) parts.push(`${v.instance} made the ${v.sound.replaceAll('_', ' ')} (score ${v.score.toFixed(3)})`);
+    if (v.in_view) parts.push(`best pair: ${v.instance} + the sound "${v.sound.replaceAll('_', ' ')}" (score ${v.score.toFixed(3)})`);
     else if (v.reason) parts.push(v.reason);
     if (expected) parts.push(`expected: ${expected} — ${match}`);
     this.detail.textContent = parts.join(' · ');

@@ -3,8 +3,11 @@
 import { decodeFrame } from './frame_header.js';
 
 export class WsClient {
-  constructor({ topics, rates = {}, onMessage, onFrame, onState }) {
+  // tokenSource: () => operator token or '' — sent as the first message, never in the URL (a
+  // server with public_read off streams nothing before it).
+  constructor({ topics, rates = {}, onMessage, onFrame, onState, tokenSource = () => '' }) {
     this.topics = topics;
+    this.tokenSource = tokenSource;
     this.rates = rates;
     this.onMessage = onMessage;
     this.onFrame = onFrame;
@@ -24,6 +27,8 @@ export class WsClient {
     ws.onopen = () => {
       this.delay = 250;
       this.connections += 1;
+      const token = this.tokenSource();
+      if (token) ws.send(JSON.stringify({ type: 'auth', token }));
       ws.send(JSON.stringify({ type: 'subscribe', topics: this.topics }));
       for (const [topic, hz] of Object.entries(this.rates)) ws.send(JSON.stringify({ type: 'set_rate', topic, max_hz: hz }));
       this.onState('open', this.connections);

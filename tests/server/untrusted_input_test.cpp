@@ -1,0 +1,134 @@
+// The pieces that make untrusted bytes safe before they reach nlohmann or a client: the JSON
+// depth check (against nlohmann's own depth of the parsed document), printable() (its output
+// always serialises strictly), the Host allowlist, and the router's guard (any exception from a
+// handler becomes a JSON error whose body parses).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/util/json_limits.hpp"
+#include "server/http/host_allowlist.hpp"
+#include "server/http/router.hpp"
+
+namespace startle::test {
+namespace {
+using nlohmann::json;
+using server::HostAllowlist;
+
+// Depth of a parsed document, by recursion: the independent reference for the text scanner.
+std::size_t reference_depth(const json& j) {
+  if (!j.is_structured()) return 0;
+  std::size_t deepest = 0;
+  for (const auto& v : j) deepest = std::max(deepest, reference_depth(v));
+  return deepest + 1;
+}
+
+json random_document(std::mt19937& rng, int depth_left) {
+  std::uniform_int_distribution<int> kind(0, 5);
+  const int k = depth_left <= 0 ? 3 + kind(rng) % 3 : kind(rng);
+  if (k == 0 || k == 1) {
+    json a = json::array();
+    for (int i = rng() % 4; i > 0; --i) a.push_back(random_document(rng, depth_left - 1));
+    return a;
+  }
+  if (k == 2) {
+    json o = json::object();
+    // Keys with brackets, quotes and escapes: the scanner must not count what is inside strings.
+    for (int i = rng() % 4; i > 0; --i) o["k[{\"\\" + std::to_string(rng() % 100)] = random_document(rng, depth_left - 1);
+    return o;
+  }
+  if (k == 3) return std::string("s]}\\\"[{") + std::to_string(rng() % 10);
+  if (k == 4) return static_cast<int>(rng() % 1000);
+  return nullptr;
+}
+
+TEST(JsonLimits, TextDepthEqualsTheParsedDocumentsDepth) {
+  std::mt19937 rng(7);
+  for (int i = 0; i < 500; ++i) {
+    const json doc = random_document(rng, 1 + static_cast<int>(rng() % 12));
+    const std::string text = doc.dump(static_cast<int>(rng() % 2) - 1);
+    EXPECT_EQ(util::json_nesting_depth(text, 1000), reference_depth(doc)) << text;
+  }
+}
+
+TEST(JsonLimits, DeepDocumentsAreRefusedBeforeParsing) {
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  const auto r = util::parse_json_limited(deep);
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(r.too_deep);
+  EXPECT_NE(r.error.find("deeper than 64"), std::string::npos);
+  EXPECT_EQ(util::json_nesting_depth(deep, 64), 65u);  // counting stops just past the limit
+  const std::string ok = std::string(64, '[') + std::string(64, ']');
+  EXPECT_TRUE(util::parse_json_limited(ok).ok());
+  EXPECT_FALSE(util::parse_json_limited(std::string(65, '[') + std::string(65, ']')).ok());
+}
+
+TEST(JsonLimits, ParseErrorsAreSafeToSerialise) {
+  const auto r = util::parse_json_limited("{\"a\": \xff\xfe}");
+  ASSERT_FALSE(r.ok());
+  EXPECT_FALSE(r.too_deep);
+  EXPECT_NO_THROW((void)json(r.error).dump());  // strict dump: throws on invalid UTF-8
+  EXPECT_NE(r.error.find("\\xFF"), std::string::npos) << r.error;
+}
+
+TEST(JsonLimits, PrintableKeepsValidUtf8AndEscapesTheRest) {
+  EXPECT_EQ(util::printable("héllo ✓ 😀"), "héllo ✓ 😀");
+  EXPECT_EQ(util::printable("a\xff" "b"), "a\\xFFb");
+  EXPECT_EQ(util::printable("\xc3"), "\\xC3");                  // truncated sequence
+  EXPECT_EQ(util::printable("\xed\xa0\x80"), "\\xED\\xA0\\x80");  // UTF-16 surrogate
+  EXPECT_EQ(util::printable("\xc0\xaf"), "\\xC0\\xAF");          // overlong '/'
+  EXPECT_EQ(util::printable("line\nbreak"), "line\\x0Abreak");
+  EXPECT_EQ(util::printable(std::string(500, 'x'), 10), std::string(10, 'x') + "…");
+  std::mt19937 rng(3);
+  for (int i = 0; i < 2000; ++i) {
+    std::string bytes(rng() % 40, '\0');
+    for (auto& c : bytes) c = static_cast<char>(rng());
+    EXPECT_NO_THROW((void)json(util::printable(bytes)).dump());
+    EXPECT_NO_THROW((void)util::printable_json(json{{bytes, bytes}}).dump());
+  }
+}
+
+TEST(HostAllowlist, LocalNamesIpLiteralsAndConfiguredNamesOnly) {
+  const HostAllowlist hosts("127.0.0.1", {"robot-lab.local", "Dash.Example:8443"});
+  for (const char* ok : {"localhost", "LOCALHOST:8080", "localhost.", "127.0.0.1", "127.0.0.1:8080", "[::1]:8080",
+                         "192.168.1.20:80", "robot-lab.local", "robot-lab.local:8080", "dash.example"})
+    EXPECT_TRUE(hosts.allows(ok)) << ok;
+  for (const char* bad : {"evil.example", "evil.example:8080", "localhost.evil.example", "", "[::1", "a:b:c",
+                          "exa mple", "robot-lab.local.evil", "\xff"})
+    EXPECT_FALSE(hosts.allows(bad)) << bad;
+  EXPECT_TRUE(HostAllowlist("0.0.0.0", {"*"}).allows("anything.example"));
+  EXPECT_EQ(HostAllowlist::host_name("[FE80::1]:80"), "fe80::1");
+}
+
+server::Request get(const std::string& target) {
+  server::Request req{server::http::verb::get, target, 11};
+  return req;
+}
+
+TEST(RouterGuard, EveryExceptionBecomesAJsonErrorThatParses) {
+  server::Router r;
+  r.add(server::http::verb::get, "/api/things/{id}", [](const server::Request&, const server::RouteMatch& m) -> server::Response {
+    // Echoes the raw (percent-decoded) id, as a "no such thing" handler does.
+    throw server::HttpError(server::http::status::not_found, "no thing " + m.params.at("id"), {{"id", m.params.at("id")}});
+  });
+  r.add(server::http::verb::get, "/api/int", [](const server::Request&, const server::RouteMatch&) -> server::Response {
+    throw 42;
+  });
+  r.add(server::http::verb::get, "/api/type", [](const server::Request&, const server::RouteMatch&) -> server::Response {
+    (void)json("x").get<int>();  // nlohmann type_error
+    return {};
+  });
+  const auto not_found = r.dispatch(get("/api/things/%FF%C3"));
+  EXPECT_EQ(not_found.result(), server::http::status::not_found);
+  const json body = json::parse(not_found.body());  // throws if the body is not valid JSON/UTF-8
+  EXPECT_EQ(body["detail"]["id"], "\\xFF\\xC3");
+  EXPECT_EQ(r.dispatch(get("/api/int")).result(), server::http::status::internal_server_error);
+  EXPECT_TRUE(json::parse(r.dispatch(get("/api/int")).body()).contains("error"));
+  EXPECT_EQ(r.dispatch(get("/api/type")).result(), server::http::status::bad_request);
+  const auto unknown = r.dispatch(get("/api/\xff\xfe"));
+  EXPECT_EQ(unknown.result(), server::http::status::not_found);
+  EXPECT_NO_THROW((void)json::parse(unknown.body()));
+}
+
+}  // namespace
+}  // namespace startle::test
