@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -160,9 +161,40 @@ AudioClip decode_audio(const std::string& bytes) {
   return read_all(file.get(), info, origin);
 }
 
+namespace {
+
+std::uint32_t le32(const std::string& b, std::size_t at) {
+  return static_cast<std::uint32_t>(static_cast<unsigned char>(b[at])) |
+         static_cast<std::uint32_t>(static_cast<unsigned char>(b[at + 1])) << 8 |
+         static_cast<std::uint32_t>(static_cast<unsigned char>(b[at + 2])) << 16 |
+         static_cast<std::uint32_t>(static_cast<unsigned char>(b[at + 3])) << 24;
+}
+
+// libsndfile quietly shortens a WAV "data" chunk that claims more bytes than the file has; an
+// upload whose header lies like that is refused instead (0 and 0xFFFFFFFF mean "length not
+// known", as streaming writers leave them, and are accepted).
+void check_wav_data_size(const std::string& bytes, const std::string& origin) {
+  if (bytes.size() < 12 || bytes.compare(0, 4, "RIFF") != 0 || bytes.compare(8, 4, "WAVE") != 0) return;
+  std::size_t at = 12;
+  while (at + 8 <= bytes.size()) {
+    const std::uint32_t size = le32(bytes, at + 4);
+    if (bytes.compare(at, 4, "data") == 0) {
+      const std::size_t available = bytes.size() - (at + 8);
+      if (size != 0 && size != 0xFFFFFFFFu && size > available)
+        throw AudioError(origin + ": the WAV header claims " + std::to_string(size) + " bytes of audio but the file has only " +
+                         std::to_string(available) + " after it");
+      return;
+    }
+    at += 8 + static_cast<std::size_t>(size) + (size & 1u);
+  }
+}
+
+}  // namespace
+
 AudioClip decode_upload(const std::string& bytes, const UploadLimits& limits) {
   const std::string origin = "uploaded sound";
   if (bytes.empty()) throw AudioError(origin + ": empty");
+  check_wav_data_size(bytes, origin);
   MemoryFile mem{bytes, 0};
   SF_VIRTUAL_IO io = memory_io();
   SF_INFO info{};

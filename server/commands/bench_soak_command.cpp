@@ -62,6 +62,7 @@ struct Options {
   std::string scenario;  // empty: cycle through every scenario the server lists
   bool frames = false;   // also subscribe to the frames topic (binary JPEGs)
   bool keep_data = false;
+  std::vector<std::string> server_env;  // KEY=VALUE for the server only (e.g. a profiler's LD_PRELOAD)
   std::string config;
   std::vector<std::string> overrides;
   bool json = false;
@@ -125,6 +126,10 @@ class ServerChild {
       ::close(out[0]);
       ::close(out[1]);
       ::setenv("STARTLE_TOKEN", token.c_str(), 1);
+      for (const auto& kv : o.server_env) {
+        const auto eq = kv.find('=');
+        if (eq != std::string::npos) ::setenv(kv.substr(0, eq).c_str(), kv.substr(eq + 1).c_str(), 1);
+      }
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
@@ -409,6 +414,8 @@ int soak(const Options& o) {
   if (!(o.minutes > 0 && o.minutes <= 24 * 60)) throw cli::UsageError("--minutes must be in (0, 1440]");
   if (!(o.trial_every_s >= 1 && o.trial_every_s <= 3600)) throw cli::UsageError("--trial-every-s must be in 1..3600");
   if (o.health_interval_ms < 10 || o.health_interval_ms > 60000) throw cli::UsageError("--health-interval-ms must be in 10..60000");
+  for (const auto& kv : o.server_env)
+    if (kv.find('=') == std::string::npos || kv.front() == '=') throw cli::UsageError("--server-env wants KEY=VALUE, got '" + kv + "'");
   // The same loader as `serve` (the child loads it again, with the data dir's saved config).
   const auto cfg = config::load_config(o.config.empty() ? config::default_config_path() : fs::path(o.config), o.overrides);
   if (cfg.at("robot.kind").get<std::string>() != "sim") throw cli::UsageError("bench soak runs scenarios: it needs robot.kind = sim");
@@ -740,6 +747,7 @@ int soak(const Options& o) {
               {"clients", o.clients},
               {"minutes", o.minutes},
               {"trial_every_s", o.trial_every_s},
+              {"server_env", o.server_env},
               {"trials_started", tot.trials_started},
               {"trials_done", tot.trials_done},
               {"trials_aborted", tot.trials_aborted},
@@ -775,6 +783,8 @@ startle::cli::CommandRegistration registration{{"bench", "soak", "Soak the real 
   app.add_option("--scenario", o->scenario, "run only this scenario (default: cycle through all)");
   app.add_flag("--frames", o->frames, "clients also subscribe to the frames topic (binary JPEGs)");
   app.add_flag("--keep-data", o->keep_data, "keep the scratch data dir (printed) for inspection");
+  app.add_option("--server-env", o->server_env,
+                 "KEY=VALUE in the server's environment only (repeatable), e.g. MALLOC_ARENA_MAX=2 or a profiler's LD_PRELOAD");
   startle::cli::add_config_options(app, o->config, o->overrides);
   startle::cli::add_json_flag(app, o->json);
   return [o] { return soak(*o); };

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <latch>
 #include <memory>
 #include <mutex>
 
@@ -61,7 +62,7 @@ class FuzzController : public server::TrialController {
   }
   std::string trigger(const server::TriggerRequest& r) override {
     return guarded([&] {
-      const auto clip = audio::decode_audio(r.sound_bytes);
+      const auto clip = audio::decode_upload(r.sound_bytes, upload_limits_);
       if (!r.scene_scenario.empty()) pipeline::load_scenario(r.scene_scenario);
       return next_id();
     });
@@ -98,6 +99,7 @@ class FuzzController : public server::TrialController {
   }
   std::string next_id() { return "trial-run-" + std::to_string(++trials_); }
 
+  audio::UploadLimits upload_limits_;  // the defaults, as server.max_upload_audio_s' default
   mutable std::mutex mutex_;
   bool armed_ = false;
   double sensitivity_ = 0.5;
@@ -141,7 +143,7 @@ FuzzServer::FuzzServer() : impl_(new Impl) {
   ::signal(SIGPIPE, SIG_IGN);  // a client write after the server closed must not kill us
   ::unsetenv("STARTLE_TOKEN");  // the token below is the one the seeds carry
   ::setenv("STARTLE_HOME", STARTLE_SOURCE_DIR, 1);
-  quiet_logs();
+  server_errors_are_findings();
   if (const char* v = std::getenv("STARTLE_FUZZ_RESET_EVERY")) impl_->reset_every = std::strtoul(v, nullptr, 10);
   start();
 }
@@ -201,6 +203,22 @@ void FuzzServer::stop() {
   m.bus.reset();
   std::error_code ec;
   fs::remove_all(m.dir, ec);
+}
+
+void FuzzServer::quiesce() {
+  static const bool on = [] {
+    const char* v = std::getenv("STARTLE_FUZZ_QUIESCE");
+    return !(v && std::string(v) == "0");
+  }();
+  if (!on) return;
+  const int n = server_threads();
+  std::latch all_here(n), done(n);
+  for (int i = 0; i < n; ++i)
+    boost::asio::post(impl_->app->io(), [&] {
+      all_here.arrive_and_wait();
+      done.count_down();
+    });
+  done.wait();
 }
 
 bool FuzzServer::reset_due() const {

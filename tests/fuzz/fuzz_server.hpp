@@ -27,6 +27,11 @@ class FuzzServer {
   void next_input();
   // Whether the next call of next_input() rebuilds the server (close clients first).
   bool reset_due() const;
+  // Returns once every I/O thread of the server has finished what it was doing (each one runs
+  // a handler that waits for the others). Called at the end of each input: a client can see its
+  // connection close while a server thread is still unwinding an exception, and a crash after
+  // the input returned would be blamed on the next input (or on none).
+  void quiesce();
 
  private:
   FuzzServer();

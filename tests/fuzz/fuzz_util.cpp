@@ -5,6 +5,8 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
+#include <spdlog/sinks/base_sink.h>
+#include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -15,7 +17,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <vector>
 
 namespace startle::fuzz {
 namespace fs = std::filesystem;
@@ -34,7 +39,7 @@ void remove_scratch() {
 const fs::path& scratch_dir() {
   static const fs::path dir = [] {
     const char* base = std::getenv("STARTLE_FUZZ_TMP");
-    fs::path root = base && *base ? fs::path(base) : fs::temp_directory_path();
+    fs::path root = fs::absolute(base && *base ? fs::path(base) : fs::temp_directory_path());
     fs::path d = root / ("startle-fuzz-" + std::to_string(::getpid()));
     fs::remove_all(d);
     fs::create_directories(d);
@@ -53,6 +58,42 @@ void finding(std::string_view what, std::string_view detail) {
   }
   std::fflush(stderr);
   std::abort();
+}
+
+namespace {
+
+class FindingSink : public spdlog::sinks::base_sink<std::mutex> {
+ public:
+  explicit FindingSink(bool abort_on_error) : abort_(abort_on_error) {}
+
+ protected:
+  void sink_it_(const spdlog::details::log_msg& msg) override {
+    if (msg.level < spdlog::level::err) return;
+    const std::string text(msg.payload.data(), msg.payload.size());
+    if (abort_) finding("the server logged an error (an exception reached one of its guards)", text);
+    std::fprintf(stderr, "fuzz: server error: %s\n", text.c_str());
+  }
+  void flush_() override {}
+
+ private:
+  bool abort_;
+};
+
+bool env_flag(const char* name, bool fallback) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return fallback;
+  return std::string(v) != "0";
+}
+
+}  // namespace
+
+void server_errors_are_findings() {
+  const bool log = env_flag("STARTLE_FUZZ_LOG", false);
+  std::vector<spdlog::sink_ptr> sinks{std::make_shared<FindingSink>(env_flag("STARTLE_FUZZ_ERRORS_ARE_FINDINGS", true))};
+  if (log) sinks.push_back(std::make_shared<spdlog::sinks::stderr_sink_mt>());
+  auto logger = std::make_shared<spdlog::logger>("startle", sinks.begin(), sinks.end());
+  logger->set_level(log ? spdlog::level::debug : spdlog::level::err);
+  spdlog::set_default_logger(logger);
 }
 
 void quiet_logs() {

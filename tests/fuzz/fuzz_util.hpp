@@ -19,6 +19,13 @@ const std::filesystem::path& scratch_dir();
 // Quiets spdlog unless STARTLE_FUZZ_LOG is set (the product logs every refused request).
 void quiet_logs();
 
+// For the server targets: an error the server logs is a finding. The server's guards turn an
+// exception that escaped a handler, an upgrade, a WebSocket message or an I/O thread into a log
+// line and a 500 instead of a dead thread; to a fuzzer that line is the crash it would have
+// been. STARTLE_FUZZ_LOG=1 also prints the server's log; STARTLE_FUZZ_ERRORS_ARE_FINDINGS=0
+// only prints errors.
+void server_errors_are_findings();
+
 
 // One TCP connection to 127.0.0.1:port. System calls interrupted by libFuzzer's timers are
 // retried. Closing sends a reset (SO_LINGER 0) so that a million connections leave no TIME_WAIT.

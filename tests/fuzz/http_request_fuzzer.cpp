@@ -48,6 +48,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     startle::fuzz::Connection c(server.port());
     out = c.exchange(input, kMaxResponseBytes);
   }
+  server.quiesce();
   // (An input that carries the marker itself may see it echoed; libFuzzer learns the string
   // from the comparison below.)
   if (out.find(startle::fuzz::kSecret) != std::string::npos && input.find(startle::fuzz::kSecret) == std::string::npos)

@@ -1,4 +1,6 @@
-// json_body: the input is the body of a REST request sent as application/json. It goes through
+// json_body: the input is the body of a REST request sent as application/json (or, when its
+// first line ends in CR LF within 200 bytes, that line is the Content-Type and the rest the
+// body, so that the 415 answer, which quotes the header, is fuzzed too). It goes through
 // json_body() (server/api/request_body.cpp: parse, must be an object) and the typed field
 // accessors the routes use (required_string, optional_string/number/integer with ranges), and
 // every outcome is turned into the response a route would send: the parsed object echoed by
@@ -42,10 +44,16 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  std::string_view input(reinterpret_cast<const char*>(data), size);
+  std::string_view content_type = "application/json; charset=utf-8";
+  if (const auto eol = input.substr(0, 200).find("\r\n"); eol != std::string_view::npos) {
+    content_type = input.substr(0, eol);
+    input.remove_prefix(eol + 2);
+  }
   Request req{http::verb::post, "/api/sessions", 11};
   req.set(http::field::host, "127.0.0.1");
-  req.set(http::field::content_type, "application/json; charset=utf-8");
-  req.body().assign(reinterpret_cast<const char*>(data), size);
+  req.set(http::field::content_type, content_type);
+  req.body().assign(input.data(), input.size());
   req.prepare_payload();
   nlohmann::json body;
   try {

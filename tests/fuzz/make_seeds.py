@@ -167,6 +167,13 @@ def http_seeds():
                b"\r\nTransfer-Encoding: chunked\r\nTrailer: X-Check\r\n\r\n"
                b"7\r\n{\"notes\r\n5;ext=1\r\n\": \"x\r\n2\r\n\"}\r\n0\r\nX-Check: 1\r\nX-Other: two\r\n\r\n")
     write(t, "chunked_trailers", chunked)
+    # A trailer just over the 64 KiB limit (server.max_header_bytes; Beast cannot store a field
+    # over 64 KiB and threw length_error from its parser before issue 20): a seed this large
+    # also lets libFuzzer mutate inputs of that size from the start.
+    big = (b"POST /api/control/stop HTTP/1.1\r\nHost: 127.0.0.1\r\n" + AUTH.encode() +
+           b"\r\nTransfer-Encoding: chunked\r\n\r\n2\r\n{}\r\n0\r\nX-Big: " + b"t" * 66000 + b"\r\n\r\n")
+    write(t, "chunked_big_trailer", big)
+    write(t, "sessions_nested_65", req("POST", "/api/sessions", [AUTH, JSON], nested(65, '{"metadata": ', "}")))
     write(t, "pipelined", req("GET", "/api/health") + req("GET", "/api/scenarios") +
           req("POST", "/api/control/disarm", [AUTH]) + req("GET", "/nothing-here", ["Connection: close"]))
     ws_headers = ["Upgrade: websocket", "Connection: Upgrade", "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==",
@@ -196,6 +203,11 @@ def study_definition():
                         "consent_text": "I agree.", "thank_you_text": "Thanks!"}}
 
 
+def nested(depth, prefix="", suffix=""):
+    """Arrays nested `depth` deep inside prefix/suffix (the JSON depth limit is 64)."""
+    return prefix + "[" * depth + "]" * depth + suffix
+
+
 def json_seeds():
     t = "json_body"
     write(t, "session", json.dumps({"participant": "p1", "condition": "expert", "notes": "", "metadata": {"a": [1, 2]},
@@ -208,6 +220,11 @@ def json_seeds():
     write(t, "nested", '{"a": {"b": {"c": [[[{"d": []}]]]}}}')
     write(t, "empty", "")
     write(t, "array", "[1, 2, 3]")
+    write(t, "nested_63", nested(62, '{"a": ', "}"))
+    write(t, "nested_65", nested(64, '{"a": ', "}"))
+    # A first line ending in CR LF is the Content-Type (json_body_fuzzer.cpp).
+    write(t, "content_type", 'application/json; charset=utf-8\r\n{"notes": "x"}')
+    write(t, "content_type_other", b'text/plain\xff\r\n{"notes": "x"}')
 
     t = "ws_message"
     write(t, "subscribe", '{"type": "subscribe", "topics": ["trial", "frames", "audio_level"], "id": 1}')
@@ -222,6 +239,8 @@ def json_seeds():
                              '{"type": "control", "action": "run", "scenario": "dog_bark", "seed": 5}\n'
                              '{"type": "control", "action": "stop", "reason": "enough"}')
     write(t, "bad", '{"type": 7}\n[1]\n{"type": "subscribe", "topics": "trial"}\nnot json')
+    write(t, "big_ping", '{"type": "ping", "t": "' + "p" * 60000 + '"}')  # near the 64 KiB message limit
+    write(t, "nested_ping", '{"type": "ping", "t": ' + nested(70) + '}')
 
     t = "scenario_file"
     src = os.path.join(ROOT, "config", "scenarios")
@@ -239,10 +258,12 @@ def json_seeds():
         "scene": {"objects": [{"object": "door", "photo": "../photos/door.png", "crop": [0, 0, 1, 1],
                                "azimuth_deg": -180, "distance_m": 0.3, "height_m": 5, "base_height_m": 3}]},
         "expected_verdict": "door"}))
+    write(t, "nested.json", nested(70, '{"name": "n", "room": ', "}"))
 
     t = "study_definition"
     write(t, "pilot.json", json.dumps(study_definition()))
     write(t, "minimal.json", '{"title": "T", "instrument": "godspeed", "groups": ["a"]}')
+    write(t, "nested.json", nested(70, '{"title": "T", "instrument": "godspeed", "groups": ["a"], "videos": ', "}"))
     write(t, "all_required.json", json.dumps({"title": "G", "instrument": "godspeed", "groups": ["x", "y", "z"],
                                               "options": {"required": "all", "consent_text": ""}}))
 

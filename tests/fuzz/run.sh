@@ -48,8 +48,15 @@ run_one() {
   local bin="$BUILD/${t}_fuzzer"
   mkdir -p "$work/corpus" "$work/artifacts"
   rm -f "$work"/artifacts/*
-  # The committed seeds are copied, never written: new inputs go to the scratch corpus.
+  # The committed seeds are copied, never written: new inputs go to the scratch corpus. Past
+  # findings (findings/<target>-*) join them, so a fixed bug that comes back is found at once.
   cp -n "$SRC/corpus/$t"/* "$work/corpus/" 2>/dev/null || true
+  for f in "$SRC/findings/$t"-*; do
+    case $f in
+      *.gz) zcat "$f" > "$work/corpus/$(basename "$f" .gz)" ;;  # reproducers that must be large
+      *) [ -f "$f" ] && cp -n "$f" "$work/corpus/" ;;
+    esac
+  done
   local d; d=$(dict "$t")
   local args=(-max_total_time="$SECONDS_PER_TARGET" -timeout=10 -rss_limit_mb=2048 -max_len="$(max_len "$t")"
               -print_final_stats=1 -artifact_prefix="$work/artifacts/")

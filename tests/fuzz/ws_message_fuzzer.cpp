@@ -10,8 +10,9 @@
 // Why through a socket: handle_request is private and runs on a session's strand; the session
 // is what parses the text, enforces the size limit and dumps the reply, and an exception there
 // ends the I/O thread. Any crash, sanitizer report or uncaught exception is a finding, and so
-// is a reply that is not one JSON object with a string "type". The client is a minimal RFC 6455
-// client on a plain socket (masked frames out; pings answered; close ends the connection).
+// are an error the server logs (what its guards make of an escaped exception) and a reply that
+// is not one JSON object with a string "type". The client is a minimal RFC 6455 client on a
+// plain socket (masked frames out; pings answered; close ends the connection).
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -189,6 +190,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (j.is_discarded() || !j.is_object() || !j.contains("type") || !j["type"].is_string())
       startle::fuzz::finding("a /ws reply is not a JSON object with a string 'type'", *reply);
   }
+  server.quiesce();
   // Rebuild only between inputs, with our connection closed first.
   if (server.reset_due()) {
     g_client->drop();

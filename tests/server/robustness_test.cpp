@@ -373,7 +373,9 @@ std::vector<Case> framing_cases(const Ctx& c) {
       {"Transfer-Encoding x-custom", post("Transfer-Encoding: x-custom\r\n", valid), {501}},
       {"Transfer-Encoding chunked twice in one header", post("Transfer-Encoding: chunked, chunked\r\n", one_chunk + "0\r\n\r\n"), {400, 501}},
       {"two Transfer-Encoding headers", post("Transfer-Encoding: chunked\r\nTransfer-Encoding: chunked\r\n", one_chunk + "0\r\n\r\n"), {400, 501}},
-      {"empty Transfer-Encoding", post("Transfer-Encoding:\r\n", valid), {400, 501}},
+      // An empty field names no coding: the request has no body framing (a bodyless POST, whose
+      // bytes then read as a bad second request) or is refused.
+      {"empty Transfer-Encoding", post("Transfer-Encoding:\r\n", valid), {201, 400, 501}},
       {"invalid UTF-8 Transfer-Encoding", post("Transfer-Encoding: \xff\r\n", valid), {400, 501}},
       {"chunk size not hex", chunked("zz\r\n" + valid + "\r\n0\r\n\r\n"), {400}},
       {"chunk size beyond 64 bits", chunked("FFFFFFFFFFFFFFFFFFFFFF\r\n" + valid + "\r\n0\r\n\r\n"), {400, 413}},
@@ -443,6 +445,18 @@ std::vector<Case> json_cases(const Ctx& c) {
            "--BB\r\nContent-Disposition: form-data; name=\"scenario\"\r\n\r\n" + deep_obj + "\r\n--BB--\r\n"),
        {400}},
   };
+}
+
+// config/scenarios/dog_bark.json with its sound replaced by `file` (spliced in as raw text, so it
+// may carry bytes that are not UTF-8): a scenario that passes validation up to the file check.
+std::string scenario_with_sound(const std::string& file) {
+  std::ifstream in(source_dir() / "config" / "scenarios" / "dog_bark.json");
+  json doc = json::parse(in, nullptr, false);
+  if (doc.is_discarded()) return "{}";
+  doc["sound"]["file"] = "@FILE@";
+  std::string text = doc.dump();
+  text.replace(text.find("@FILE@"), 6, file);
+  return text;
 }
 
 // Invalid UTF-8 anywhere a handler could quote it back: every {param} route, query keys and
@@ -517,17 +531,24 @@ std::vector<Case> utf8_cases(const Ctx& c) {
       {"invalid UTF-8 Content-Type on trigger", req(c, "POST", "/api/trigger?azimuth_deg=1", A + "Content-Type: \xff/x\r\n", "RIFF"), {400, 415}},
       {"invalid UTF-8 multipart boundary",
        req(c, "PUT", "/api/scenarios/ok", A + "Content-Type: multipart/form-data; boundary=\xff\r\n", "--\xff\r\n\r\n--\xff--\r\n"), {400}},
-      {"invalid UTF-8 multipart part name and filename",
+      {"invalid UTF-8 uploaded file name (a valid scenario)",
+       req(c, "PUT", "/api/scenarios/ok", A + "Content-Type: multipart/form-data; boundary=BB\r\n",
+           "--BB\r\nContent-Disposition: form-data; name=\"scenario\"\r\n\r\n" + scenario_with_sound("a.wav") +
+               "\r\n--BB\r\nContent-Disposition: form-data; name=\"\xff\"; filename=\"\xff.wav\"\r\nContent-Type: audio/wav\r\n\r\nRIFF\r\n--BB--\r\n"),
+       {400}},
+      {"invalid UTF-8 multipart part name and filename (an invalid scenario)",
        req(c, "PUT", "/api/scenarios/ok", A + "Content-Type: multipart/form-data; boundary=BB\r\n",
            "--BB\r\nContent-Disposition: form-data; name=\"scenario\"\r\n\r\n{}\r\n"
            "--BB\r\nContent-Disposition: form-data; name=\"\xff\"; filename=\"\xff.wav\"\r\nContent-Type: audio/wav\r\n\r\nRIFF\r\n--BB--\r\n"),
-       {400}},
+       {400, 422}},
       {"invalid UTF-8 multipart header line",
        req(c, "PUT", "/api/scenarios/ok", A + "Content-Type: multipart/form-data; boundary=BB\r\n",
            "--BB\r\n\xff\xfe no colon\r\n\r\n{}\r\n--BB--\r\n"),
        {400}},
       {"invalid UTF-8 in a scenario's file reference", send("PUT", "/api/scenarios/ok", "{\"sound\": {\"file\": \"\xff.wav\"}}"), {400}},
-      {"valid JSON naming a missing non-ASCII file", send("PUT", "/api/scenarios/ok", R"({"sound": {"file": "\u00ff\u0000.wav"}})"), {400}},
+      {"a valid scenario naming a missing non-ASCII file", send("PUT", "/api/scenarios/ok", scenario_with_sound("x\\u00ff\\u0000.wav")), {400}},
+      {"a valid scenario naming a file with invalid UTF-8", send("PUT", "/api/scenarios/ok", scenario_with_sound("x\xff.wav")), {400}},
+      {"an invalid scenario naming a non-ASCII file", send("PUT", "/api/scenarios/ok", R"({"sound": {"file": "\u00ff.wav"}})"), {400, 422}},
   };
 }
 
@@ -698,7 +719,8 @@ std::vector<Case> ws_upgrade_cases(const Ctx& c) {
       {"Host evil.example on the upgrade", upgrade(c, "/ws", "", true, true, "GET", "HTTP/1.1", "evil.example"), {403}},
       {"Host and Origin both evil.example (DNS rebinding)",
        upgrade(c, "/ws", "Origin: http://evil.example\r\n", true, true, "GET", "HTTP/1.1", "evil.example"), {403}},
-      {"wrong token in the URL", upgrade(c, "/ws?token=not-the-token"), {401}},
+      // A token in the URL means nothing (only Authorization counts): accepted unauthorised, or refused.
+      {"wrong token in the URL", upgrade(c, "/ws?token=not-the-token"), {101, 401}},
       {"upgrade on another path", upgrade(c, "/other"), {404}},
       {"upgrade on an API path", upgrade(c, "/api/health"), {404}},
       {"garbage Sec-WebSocket-Extensions", upgrade(c, "/ws", "Sec-WebSocket-Extensions: permessage-deflate; client_max_window_bits=99;;\r\n"), {101, 400}},
@@ -759,7 +781,8 @@ std::vector<WsCase> ws_frame_cases() {
       {"close code 999", frame({8, close_payload(999)}), protocol, {}},
       {"close code 1005 (reserved)", frame({8, close_payload(1005)}), protocol, {}},
       {"close code 1006 (reserved)", frame({8, close_payload(1006)}), protocol, {}},
-      {"close code 5000", frame({8, close_payload(5000)}), protocol, {}},
+      // RFC 6455 §7.4.2 defines no codes from 5000 on; Beast echoes them (Autobahn 7.13: informational).
+      {"close code 5000", frame({8, close_payload(5000)}), {1002, 5000}, {}},
       {"close reason with invalid UTF-8", frame({8, close_payload(1000, "\xff\xfe")}), {1002, 1007}, {}},
       {"frame header cut short, then end of stream", std::string("\x81\xfe\x00", 3), {}, {}, true},
       {"masked payload cut short, then end of stream", frame({1, R"({"type":"ping"})"}).substr(0, 10), {}, {}, true},
@@ -921,7 +944,6 @@ std::vector<std::pair<std::string, std::string>> bad_wavs() {
       {"float format with 16 bits", w([](WavSpec& s) { s.format = 3; })},
       {"data chunk size larger than the file", w([](WavSpec& s) { s.data_size = 0x7fffffffu; })},
       {"data chunk claiming an hour of audio", w([](WavSpec& s) { s.data_size = 16000u * 2u * 3600u; s.samples = 800; })},
-      {"RIFF size 4 GiB", w([](WavSpec& s) { s.riff_size = 0xffffffffu; })},
       {"fmt chunk size 4 GiB", w([](WavSpec& s) { s.fmt_size = 0xfffffff0u; })},
       {"zero block align", w([](WavSpec& s) { s.block_align = 0; })},
       {"block align disagrees with channels", w([](WavSpec& s) { s.block_align = 7; })},
@@ -1076,6 +1098,18 @@ TEST(Robustness, WavUploadsWithBadHeadersGet400AndStoreNoTrial) {
   auto trials = c.get("/api/trials").json();
   EXPECT_EQ(trials.value("total", trials["trials"].size()), 0u) << trials.dump().substr(0, 500);
   EXPECT_EQ(c.get("/api/state").json()["controller"]["trial"], nullptr);
+  // A RIFF size of 0xFFFFFFFF is what streaming writers put there ("unknown length"); with a
+  // consistent fmt and data chunk it may be accepted, or refused, but never a 5xx.
+  WavSpec streamed;
+  streamed.riff_size = 0xffffffffu;
+  auto r = c.request(beast::http::verb::post, "/api/trigger?azimuth_deg=10", wav(streamed), "audio/wav", HttpClient::auth(t.token()));
+  EXPECT_TRUE(r.status == 202 || r.status == 400) << r.status << " " << r.body;
+  if (r.status == 202) {
+    c.request(beast::http::verb::post, "/api/control/stop", "", "", HttpClient::auth(t.token()));
+    for (int i = 0; i < 200 && c.get("/api/state").json()["controller"]["trial"] != nullptr; ++i) std::this_thread::sleep_for(50ms);
+  }
+  std::string why;
+  EXPECT_TRUE(t.healthy(&why)) << why;
 }
 
 TEST(Robustness, TheSuiteSendsAtLeast80MalformedRequests) {

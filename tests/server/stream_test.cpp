@@ -175,7 +175,7 @@ TEST(Stream, PrivateReadStreamsNothingBeforeAValidAuthMessage) {
   auto refused = ws->read_type("error");
   ASSERT_TRUE(refused);
   EXPECT_EQ((*refused)["detail"]["status"], 401);
-  f.bus.publish(pipeline::TrialEvent{"state", "", 0.0, 0, {{"state", "idle"}}});
+  f.bus.publish(pipeline::make_event("state", "", 0.0, {{"state", "idle"}}));
   f.bus.flush();
   ws->send_json({{"type", "auth"}, {"token", "wrong-token"}});
   ASSERT_TRUE(ws->read_type("error"));
@@ -183,7 +183,7 @@ TEST(Stream, PrivateReadStreamsNothingBeforeAValidAuthMessage) {
   auto next = ws->read(std::chrono::seconds(10));
   ASSERT_TRUE(next);
   EXPECT_EQ(next->json().value("type", ""), "auth") << "the state event published before auth reached the client";
-  f.bus.publish(pipeline::TrialEvent{"state", "", 0.0, 0, {{"state", "idle"}}});
+  f.bus.publish(pipeline::make_event("state", "", 0.0, {{"state", "idle"}}));
   f.bus.flush();
   EXPECT_TRUE(ws->read_type("state"));
   // The token is never taken from a URL.

@@ -127,7 +127,7 @@ TEST(RouterGuard, EveryExceptionBecomesAJsonErrorThatParses) {
   EXPECT_EQ(r.dispatch(get("/api/type")).result(), server::http::status::bad_request);
   const auto unknown = r.dispatch(get("/api/\xff\xfe"));
   EXPECT_EQ(unknown.result(), server::http::status::not_found);
-  EXPECT_NO_THROW((void)json::parse(unknown.body()));
+  EXPECT_TRUE(json::accept(unknown.body())) << unknown.body();
 }
 
 }  // namespace

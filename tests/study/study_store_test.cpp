@@ -128,7 +128,7 @@ TEST(StudyStore, ParticipantFlowAndAppendOnlyAnswers) {
   EXPECT_EQ(current[0].item_id, "Q1");
   EXPECT_EQ(current[0].value, 5);
   EXPECT_EQ(store.answers(study_id).size(), 6u);
-  EXPECT_EQ(store.comments(study_id).size(), 1u);
+  EXPECT_EQ(store.comments(study_id).size(), 2u);  // the comment and its changed version
   EXPECT_FALSE(store.participant_by_token("nope").has_value());
 
   // The database itself refuses to rewrite history.

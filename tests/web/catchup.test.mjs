@@ -31,7 +31,8 @@ async function waitIdle(server) {
 async function waitMidTrial(server, id) {
   const deadline = Date.now() + TRIAL_TIMEOUT;
   for (;;) {
-    const t = (await api(server, `/api/trials/${id}`)).json;
+    const r = await api(server, `/api/trials/${id}`);
+    const t = r.status === 200 ? r.json : null;  // 404 until its first event is stored
     if (t && t.status !== 'running') return null;
     const types = new Set((t?.events ?? []).map((e) => e.type));
     const views = (t?.media ?? []).filter((m) => /^view\d\.jpg$/.test(m.name)).length;

@@ -95,6 +95,15 @@ try {
   assert(/^stored /.test(storedText), `stored (${storedText})`);
   await page.waitForFunction(() => document.querySelectorAll('#demos tbody tr td').length > 1);
   await screenshot(page, 'record-stored');
+  // On a phone (390 px wide) with the review and the stored list shown: nothing wider than the screen.
+  await page.setViewportSize({ width: 390, height: 844 });
+  await page.waitForTimeout(300);
+  const phone = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, width: window.innerWidth,
+    wide: [...document.querySelectorAll('body *')].filter((e) => e.getBoundingClientRect().right > window.innerWidth + 1)
+      .map((e) => e.id || e.tagName.toLowerCase()).slice(0, 8) }));
+  assert(phone.scroll <= phone.width, `no horizontal scrolling on a phone (${phone.scroll} > ${phone.width}: ${phone.wide})`);
+  await screenshot(page, 'record-phone');
+  await page.setViewportSize({ width: 1200, height: 900 });
 
   const list = (await api(server, '/api/motion/demonstrations')).json;
   assert(list.count === 1, `one demonstration stored (${list.count})`);

@@ -67,6 +67,9 @@ export class Controls {
   // The stream's state: controls act on a server the page can see, never on a stale view.
   setConnected(connected) {
     this.connected = connected;
+    const s = this.$('#controller-state');
+    if (!connected && s.dataset.state && s.dataset.state !== 'none' && !s.textContent.endsWith('(last known)'))
+      s.textContent = `${s.textContent} (last known)`;  // showState() writes the fresh one on reconnect
     this.refreshEnabled();
   }
 

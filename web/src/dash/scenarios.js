@@ -108,6 +108,7 @@ export class ScenarioLibrary {
       f.querySelector('#sc-azimuth').value = sc.sound?.azimuth_deg ?? 0;
       f.querySelector('#sc-distance').value = sc.sound?.distance_m ?? 2;
       f.querySelector('#sc-expected').value = sc.expected_verdict ?? '';
+      f.querySelector('#sc-sound').value = '';  // the stored sound stays unless another is chosen
       f.querySelector('#sc-sound').required = false;
       f.querySelector('#sc-sound-current').textContent = sc.sound?.file ? `current: ${baseName(sc.sound.file)}` : '';
       this.objects.replaceChildren();
@@ -198,7 +199,7 @@ export class ScenarioLibrary {
     try {
       await this.rest.putForm(`/api/scenarios/${encodeURIComponent(name)}`, form);
       this.say(`scenario ${name} saved`);
-      if (editing) this.stopEditing();
+      this.stopEditing();  // an empty form again (and no file left chosen for the next one)
       await this.refresh();
     } catch (err) {
       const field = err.detail?.field ? ` (field ${err.detail.field})` : '';
