@@ -173,11 +173,36 @@ std::uint32_t le32(const std::string& b, std::size_t at) {
 // libsndfile quietly shortens a WAV "data" chunk that claims more bytes than the file has; an
 // upload whose header lies like that is refused instead (0 and 0xFFFFFFFF mean "length not
 // known", as streaming writers leave them, and are accepted).
-void check_wav_data_size(const std::string& bytes, const std::string& origin) {
+std::uint16_t le16(const std::string& b, std::size_t at) {
+  return static_cast<std::uint16_t>(static_cast<unsigned char>(b[at]) | (static_cast<unsigned char>(b[at + 1]) << 8));
+}
+
+// The fmt chunk's block align is the size of one frame; libsndfile trusts it for PCM, so a
+// value of 0 or one that disagrees with channels × bytes per sample would make it read frames
+// of the wrong size (or divide by zero). `fmt` is the offset of the chunk's payload.
+void check_wav_block_align(const std::string& bytes, std::size_t fmt, const std::string& origin) {
+  const std::uint16_t format_tag = le16(bytes, fmt);
+  const std::uint16_t channels = le16(bytes, fmt + 2);
+  const std::uint16_t block_align = le16(bytes, fmt + 12);
+  const std::uint16_t bits = le16(bytes, fmt + 14);
+  if (block_align == 0) throw AudioError(origin + ": the WAV header gives a block align of 0");
+  const bool pcm_like = format_tag == 1 || format_tag == 3 || format_tag == 0xFFFE;  // PCM, float, extensible
+  if (pcm_like && channels > 0 && bits > 0) {
+    const unsigned expected = static_cast<unsigned>(channels) * ((bits + 7u) / 8u);
+    if (block_align != expected)
+      throw AudioError(origin + ": the WAV header gives a block align of " + std::to_string(block_align) + " bytes, but " +
+                       std::to_string(channels) + " channel(s) of " + std::to_string(bits) + "-bit samples need " +
+                       std::to_string(expected));
+  }
+}
+
+void check_wav_header(const std::string& bytes, const std::string& origin) {
   if (bytes.size() < 12 || bytes.compare(0, 4, "RIFF") != 0 || bytes.compare(8, 4, "WAVE") != 0) return;
   std::size_t at = 12;
   while (at + 8 <= bytes.size()) {
     const std::uint32_t size = le32(bytes, at + 4);
+    if (bytes.compare(at, 4, "fmt ") == 0 && size >= 16 && at + 8 + 16 <= bytes.size())
+      check_wav_block_align(bytes, at + 8, origin);
     if (bytes.compare(at, 4, "data") == 0) {
       const std::size_t available = bytes.size() - (at + 8);
       if (size != 0 && size != 0xFFFFFFFFu && size > available)
@@ -194,7 +219,7 @@ void check_wav_data_size(const std::string& bytes, const std::string& origin) {
 AudioClip decode_upload(const std::string& bytes, const UploadLimits& limits) {
   const std::string origin = "uploaded sound";
   if (bytes.empty()) throw AudioError(origin + ": empty");
-  check_wav_data_size(bytes, origin);
+  check_wav_header(bytes, origin);
   MemoryFile mem{bytes, 0};
   SF_VIRTUAL_IO io = memory_io();
   SF_INFO info{};

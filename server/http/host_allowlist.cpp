@@ -36,16 +36,24 @@ std::string HostAllowlist::host_name(std::string_view h) {
   while (!h.empty() && (h.front() == ' ' || h.front() == '\t')) h.remove_prefix(1);
   if (h.empty()) return {};
   std::string_view name;
+  std::string_view port;  // what follows the name: empty or ":digits"
   if (h.front() == '[') {  // [v6]:port
     const auto close = h.find(']');
     if (close == std::string_view::npos) return {};
     name = h.substr(1, close - 1);
-    const auto rest = h.substr(close + 1);
-    if (!rest.empty() && rest.front() != ':') return {};
+    port = h.substr(close + 1);
   } else {
     const auto colon = h.find(':');
     if (colon != std::string_view::npos && h.find(':', colon + 1) != std::string_view::npos) return {};
     name = h.substr(0, colon);
+    if (colon != std::string_view::npos) port = h.substr(colon);
+  }
+  // RFC 9110 §7.2: Host is uri-host [":" port], port = *DIGIT. Anything else after the name
+  // ("1@evil.example", "80 x") means a client or proxy that reads the header differently from us.
+  if (!port.empty()) {
+    if (port.front() != ':' || port.size() > 6) return {};
+    for (const unsigned char c : port.substr(1))
+      if (!std::isdigit(c)) return {};
   }
   if (!name.empty() && name.back() == '.') name.remove_suffix(1);  // "localhost." is localhost
   for (const unsigned char c : name)

@@ -1,4 +1,5 @@
 #include "server/http/http_server.hpp"
+#include "server/http/ws_handshake.hpp"
 
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -115,6 +116,10 @@ class Session : public std::enable_shared_from_this<Session> {
 
   // What we refuse from the header alone, before reading a body.
   std::optional<Response> screen(const Request& head) const {
+    if (head.target().empty() || head.target().front() != '/')  // origin-form only: we are no proxy
+      return error_response(head, beast::http::status::bad_request, "request target must be a path starting with '/'");
+    if (head.count(beast::http::field::host) > 1)  // RFC 9112 §3.2: more than one Host is a 400
+      return error_response(head, beast::http::status::bad_request, "more than one Host header");
     const auto host = head[beast::http::field::host];
     if (head.version() >= 11 && host.empty())
       return error_response(head, beast::http::status::bad_request, "missing Host header");
@@ -122,6 +127,8 @@ class Session : public std::enable_shared_from_this<Session> {
       return error_response(head, beast::http::status::forbidden, "host not allowed",
                             {{"host", std::string(host)}, {"hint", "add it to server.allowed_hosts"}});
     const auto te = head[beast::http::field::transfer_encoding];
+    if (head.count(beast::http::field::transfer_encoding) > 0 && te.empty())
+      return error_response(head, beast::http::status::bad_request, "empty Transfer-Encoding");
     if (!te.empty() && lower(te) != "chunked")
       return error_response(head, beast::http::status::not_implemented, "unsupported Transfer-Encoding",
                             {{"transfer_encoding", std::string(te)}, {"supported", "chunked"}});
@@ -150,6 +157,11 @@ class Session : public std::enable_shared_from_this<Session> {
       if (!options_.upgrade || target_path(req) != options_.upgrade_path) {
         send(error_response(req, beast::http::status::not_found, "no WebSocket endpoint here",
                             {{"path", std::string(target_path(req))}}));
+        return;
+      }
+      if (auto malformed = check_websocket_handshake(req)) {
+        malformed->keep_alive(false);
+        send(std::move(*malformed));
         return;
       }
       if (auto rejection = options_.upgrade->check_upgrade(req)) {

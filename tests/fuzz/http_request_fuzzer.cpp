@@ -7,9 +7,11 @@
 // Why over a socket and not by calling the Router: the server's own read/reject/write loop
 // (http_server.cpp) is where a request that cannot be parsed, is too large or names an unknown
 // WebSocket path is answered, and an exception there kills an I/O thread. Any such crash,
-// sanitizer report or uncaught exception aborts this process and is a finding; so is a
-// response that carries the contents of a file outside the web root (kSecret).
-// A 500 answer is counted and reported at exit; with STARTLE_FUZZ_500_IS_FINDING=1 it aborts.
+// sanitizer report, leak or uncaught exception aborts this process and is a finding; so is an
+// error the server logs (its guards log an exception that escaped a handler instead of dying,
+// see server_errors_are_findings) and a response that carries the contents of a file outside
+// the web root (kSecret). A 500 answer is counted and reported at exit; with
+// STARTLE_FUZZ_500_IS_FINDING=1 it aborts too.
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>

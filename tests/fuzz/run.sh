@@ -61,11 +61,11 @@ run_one() {
   local args=(-max_total_time="$SECONDS_PER_TARGET" -timeout=10 -rss_limit_mb=2048 -max_len="$(max_len "$t")"
               -print_final_stats=1 -artifact_prefix="$work/artifacts/")
   [ -n "$d" ] && args+=(-dict="$d")
-  # The server targets allocate on their I/O threads, so libFuzzer's per-input leak check would
-  # re-run and stop the world after almost every input; LeakSanitizer still checks at exit.
-  # Their I/O threads also make the coverage of each input noisy and large, which is where the
-  # entropic schedule spent a third of the time (measured: 45% more executions without it).
-  case $t in http_request|ws_message) args+=(-detect_leaks=0 -entropic=0) ;; esac
+  # The server targets' I/O threads make the coverage of each input noisy and large, which is
+  # where the entropic schedule spent a third of the time (measured: 45% more executions
+  # without it). Leak detection stays on everywhere (in the server targets it costs a third of
+  # the executions; -detect_leaks=0 would turn LeakSanitizer off altogether, even at exit).
+  case $t in http_request|ws_message) args+=(-entropic=0) ;; esac
   local start end rc
   start=$(date +%s)
   STARTLE_FUZZ_TMP="$work" nice -n 10 "$bin" "${args[@]}" "$work/corpus" > "$work/log" 2>&1

@@ -102,7 +102,8 @@ TEST(Binary, BadRequestsGetJsonErrorsAndTheServerStaysUp) {
   MultipartBuilder far;
   far.file("sound", "a.wav", "audio/wav", "RIFF....").field("azimuth_deg", "999");
   MultipartBuilder dangling;
-  dangling.field("scenario", R"({"sound": "missing.wav"})");
+  dangling.field("scenario", R"({"sound": {"file": "missing.wav", "class": "dog_bark", "azimuth_deg": 0},
+                                 "scene": {"objects": []}, "expected_verdict": "not in view"})");
   const auto [ns_body, ns_type] = no_scenario.finish();
   const auto [nsd_body, nsd_type] = no_sound.finish();
   const auto [far_body, far_type] = far.finish();
@@ -139,6 +140,10 @@ TEST(Binary, BadRequestsGetJsonErrorsAndTheServerStaysUp) {
       {"bad scenario name", verb::put, "/api/scenarios/Bad%20Name", "{}", J, A, 400},
       {"scenario not object", verb::put, "/api/scenarios/ok", "[]", J, A, 400},
       {"scenario dangling file", verb::put, "/api/scenarios/ok", dang_body, dang_type, A, 400},
+      {"scenario unknown sound class", verb::put, "/api/scenarios/ok",
+       R"({"sound": {"file": "/x.wav", "class": "banana", "azimuth_deg": 0}, "scene": {"objects": []}, "expected_verdict": "not in view"})",
+       J, A, 422},
+      {"scenario not a scenario", verb::put, "/api/scenarios/ok", R"({"sound": "missing.wav"})", J, A, 422},
       {"multipart without scenario", verb::put, "/api/scenarios/ok", ns_body, ns_type, A, 400},
       {"multipart bad boundary", verb::put, "/api/scenarios/ok", "garbage", "multipart/form-data; boundary=zz", A, 400},
       {"unknown scenario", verb::get, "/api/scenarios/none", "", "", {}, 404},

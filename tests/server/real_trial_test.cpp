@@ -360,7 +360,7 @@ TEST(RealTrial, KillDashNineMidTrialKeepsEveryCompletedTrial) {
     for (int i = 0; i < 2000 && !mid_trial; ++i) {
       auto m = ws->read(60s);
       ASSERT_TRUE(m) << "the third trial never got going";
-      mid_trial = m->binary;
+      mid_trial = m->binary && server::decode_frame(m->data).header.trial_id == aborted;  // not a live frame
     }
     EXPECT_EQ(p.kill(SIGKILL), 128 + SIGKILL);
   }

@@ -453,6 +453,7 @@ std::string scenario_with_sound(const std::string& file) {
   std::ifstream in(source_dir() / "config" / "scenarios" / "dog_bark.json");
   json doc = json::parse(in, nullptr, false);
   if (doc.is_discarded()) return "{}";
+  doc.erase("name");  // it is PUT under another name ("ok"), which takes it from the URL
   doc["sound"]["file"] = "@FILE@";
   std::string text = doc.dump();
   text.replace(text.find("@FILE@"), 6, file);

@@ -34,21 +34,27 @@ struct TrialRun {
   json motion;  // the motion_planned payload, when waited for
 };
 
-// Runs dog_bark (with `seed` unless null), waits for trial_started (and motion_planned when
-// `want_motion`), then stops the trial so the next run can start.
-TrialRun run_once(const HttpClient& c, WsClient& ws, const std::string& token, const json& seed, bool want_motion) {
+// Runs dog_bark (with `seed` unless null) to its end; returns its id and motion_planned payload.
+// (Stopping trials early would be quicker, but the hearing still captures the stopped trial's
+// clip for a few seconds, and the next scenario's sound would then go unheard.)
+TrialRun run_once(const HttpClient& c, WsClient& ws, const std::string& token, const json& seed) {
   wait_idle(c);
   const json body = seed.is_null() ? json::object() : json{{"seed", seed}};
   auto r = c.post_json("/api/scenarios/dog_bark/run", body, token);
   if (r.status != 202) throw std::runtime_error("run: HTTP " + std::to_string(r.status) + " " + r.body);
   TrialRun out{r.json()["trial_id"], nullptr};
-  if (!read_trial_event(ws, out.id, "trial_started", 120s)) throw std::runtime_error("no trial_started for " + out.id);
-  if (want_motion) {
-    auto m = read_trial_event(ws, out.id, "motion_planned", 120s);
-    if (!m) throw std::runtime_error("no motion_planned for " + out.id);
-    out.motion = *m;
+  const auto deadline = std::chrono::steady_clock::now() + 180s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto m = ws.read(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()));
+    if (!m) break;
+    if (m->binary) continue;
+    const auto j = m->json();
+    if (j["trial"] != out.id) continue;
+    if (j["type"] == "motion_planned") out.motion = j;
+    if (j["type"] == "trial_aborted") throw std::runtime_error("trial " + out.id + " aborted: " + j.dump());
+    if (j["type"] == "trial_done") break;
   }
-  c.request(verb::post, "/api/control/stop", "", "", HttpClient::auth(token));
+  if (out.motion.is_null()) throw std::runtime_error("no motion_planned for " + out.id);
   return out;
 }
 
@@ -73,8 +79,8 @@ TEST(Seeds, ThreeRandomRunsAcrossARestartStoreThreeSeedsAndAStoredSeedReplaysExa
     ServerProcess p(site.dir, site.args());
     HttpClient c(p.host(), p.port());
     auto ws = subscribe_trials(p);
-    first = run_once(c, *ws, site.token(), nullptr, true);
-    second = run_once(c, *ws, site.token(), nullptr, false);
+    first = run_once(c, *ws, site.token(), nullptr);
+    second = run_once(c, *ws, site.token(), nullptr);
     wait_idle(c);
     s1 = stored_seed(c, first.id);
     s2 = stored_seed(c, second.id);
@@ -84,12 +90,12 @@ TEST(Seeds, ThreeRandomRunsAcrossARestartStoreThreeSeedsAndAStoredSeedReplaysExa
     ServerProcess p(site.dir, site.args());
     HttpClient c(p.host(), p.port());
     auto ws = subscribe_trials(p);
-    third = run_once(c, *ws, site.token(), nullptr, false);
+    third = run_once(c, *ws, site.token(), nullptr);
     wait_idle(c);
     s3 = stored_seed(c, third.id);
     // The restarted server still has the first trial, and its seed replays it.
     EXPECT_EQ(stored_seed(c, first.id), s1);
-    replay = run_once(c, *ws, site.token(), s1, true);
+    replay = run_once(c, *ws, site.token(), s1);
     wait_idle(c);
     EXPECT_EQ(stored_seed(c, replay.id), s1);
     EXPECT_EQ(p.kill(SIGTERM), 0);

@@ -4,11 +4,14 @@
 // handler becomes a JSON error whose body parses).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
+#include <vector>
 
 #include "core/util/json_limits.hpp"
 #include "server/http/host_allowlist.hpp"
 #include "server/http/router.hpp"
+#include "server/http/ws_handshake.hpp"
 
 namespace startle::test {
 namespace {
@@ -94,10 +97,89 @@ TEST(HostAllowlist, LocalNamesIpLiteralsAndConfiguredNamesOnly) {
                          "192.168.1.20:80", "robot-lab.local", "robot-lab.local:8080", "dash.example"})
     EXPECT_TRUE(hosts.allows(ok)) << ok;
   for (const char* bad : {"evil.example", "evil.example:8080", "localhost.evil.example", "", "[::1", "a:b:c",
-                          "exa mple", "robot-lab.local.evil", "\xff"})
+                          "exa mple", "robot-lab.local.evil", "\xff",
+                          // what follows the name must be ":digits" (a proxy may read these as evil.example)
+                          "127.0.0.1:1@evil.example", "localhost:80 evil.example", "[::1]x", "[::1]:8o", "localhost:1234567"})
     EXPECT_FALSE(hosts.allows(bad)) << bad;
   EXPECT_TRUE(HostAllowlist("0.0.0.0", {"*"}).allows("anything.example"));
   EXPECT_EQ(HostAllowlist::host_name("[FE80::1]:80"), "fe80::1");
+}
+
+TEST(WebSocketHandshake, KeyMustBeSixteenBytesInBase64) {
+  EXPECT_TRUE(server::is_valid_websocket_key("dGhlIHNhbXBsZSBub25jZQ=="));  // RFC 6455's example
+  EXPECT_TRUE(server::is_valid_websocket_key("AQIDBAUGBwgJCgsMDQ4PEA=="));  // bytes 1..16
+  // A slow reference: decode with a table, re-encode, and accept only 16 bytes that round-trip.
+  const std::string chars = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  auto reference_valid = [&](const std::string& k) {
+    if (k.size() % 4 != 0) return false;
+    std::vector<unsigned char> bytes;
+    for (std::size_t g = 0; g < k.size(); g += 4) {
+      unsigned value = 0;
+      int pad = 0;
+      for (std::size_t i = 0; i < 4; ++i) {
+        const char ch = k[g + i];
+        if (ch == '=') { ++pad; value <<= 6; continue; }
+        const auto at = chars.find(ch);
+        if (pad || at == std::string::npos) return false;
+        value = (value << 6) | static_cast<unsigned>(at);
+      }
+      if (pad > 2 || (pad && g + 4 != k.size())) return false;
+      for (int b = 0; b < 3 - pad; ++b) bytes.push_back(static_cast<unsigned char>(value >> (16 - 8 * b)));
+    }
+    std::string again;
+    for (std::size_t i = 0; i < bytes.size(); i += 3) {
+      const unsigned v = (bytes[i] << 16) | ((i + 1 < bytes.size() ? bytes[i + 1] : 0) << 8) | (i + 2 < bytes.size() ? bytes[i + 2] : 0);
+      const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
+      for (std::size_t c = 0; c < 4; ++c) again += c <= n ? chars[(v >> (18 - 6 * c)) & 63] : '=';
+    }
+    return bytes.size() == 16 && again == k;
+  };
+  std::mt19937 rng(7);
+  int valid = 0;
+  for (int i = 0; i < 2000; ++i) {
+    std::string k(22, 'A');
+    for (auto& ch : k) ch = chars[rng() % chars.size()];
+    k += "==";
+    valid += reference_valid(k);
+    EXPECT_EQ(server::is_valid_websocket_key(k), reference_valid(k)) << k;
+  }
+  EXPECT_GT(valid, 50);   // both kinds were drawn: 1 in 16 random keys is canonical
+  EXPECT_LT(valid, 300);
+  for (const char* bad : {"", "abc", "dGhlIHNhbXBsZSBub25jZQ", "dGhlIHNhbXBsZSBub25jZQ=", "dGhlIHNhbXBsZSBub25jZQ==x",
+                          "dGhlIHNhbXBsZSBub25jZ\xff==", "dGhlIHNhbXBsZSBub25j====", "dGhlIHNhbXBsZSBub25jZQ=="
+                          "dGhlIHNhbXBsZSBub25jZQ=="})
+    EXPECT_FALSE(server::is_valid_websocket_key(bad)) << bad;
+}
+
+TEST(WebSocketHandshake, BadHandshakesGetJsonRefusals) {
+  auto upgrade = [](unsigned version) {
+    server::Request req{server::http::verb::get, "/ws", version};
+    req.set(server::http::field::host, "localhost");
+    req.set(server::http::field::connection, "Upgrade");
+    req.set(server::http::field::upgrade, "websocket");
+    req.set(server::http::field::sec_websocket_key, "dGhlIHNhbXBsZSBub25jZQ==");
+    req.set(server::http::field::sec_websocket_version, "13");
+    return req;
+  };
+  EXPECT_FALSE(server::check_websocket_handshake(upgrade(11)));
+  auto status_of = [](const server::Request& req) { return static_cast<int>(server::check_websocket_handshake(req)->result()); };
+  EXPECT_EQ(status_of(upgrade(10)), 400);
+  auto no_key = upgrade(11);
+  no_key.erase(server::http::field::sec_websocket_key);
+  EXPECT_EQ(status_of(no_key), 400);
+  auto two_keys = upgrade(11);
+  two_keys.insert(server::http::field::sec_websocket_key, "AQIDBAUGBwgJCgsMDQ4PEA==");
+  EXPECT_EQ(status_of(two_keys), 400);
+  auto short_key = upgrade(11);
+  short_key.set(server::http::field::sec_websocket_key, "abc");
+  EXPECT_EQ(status_of(short_key), 400);
+  auto old_version = upgrade(11);
+  old_version.set(server::http::field::sec_websocket_version, "8");
+  const auto refusal = server::check_websocket_handshake(old_version);
+  ASSERT_TRUE(refusal);
+  EXPECT_EQ(static_cast<int>(refusal->result()), 426);
+  EXPECT_EQ((*refusal)[server::http::field::sec_websocket_version], "13");  // what we speak (RFC 6455 §4.4)
+  EXPECT_TRUE(nlohmann::json::parse(refusal->body()).contains("error"));
 }
 
 server::Request get(const std::string& target) {

@@ -74,6 +74,10 @@ try {
   const expert = await answerOnPage(browser, links.expert, expertAnswers, 'It turned its head very quickly.', 'study-participant');
   await screenshot(expert.page, 'study-participant-thanks');
   const novice = await answerOnPage(browser, links['non-expert'], noviceAnswers);
+  // The comment, typed and then submitted (its blur and the submit both send it), is stored once.
+  const exported = (await call(server, `/api/studies/${studyId}/export?format=json`, { headers: auth })).json;
+  const comments = exported.comments.filter((c) => c.text === 'It turned its head very quickly.');
+  assert(comments.length === 1, `the comment is stored once (${JSON.stringify(exported.comments)})`);
 
   // Re-opening a used link shows the thank-you page, not the questionnaire.
   await novice.page.reload();

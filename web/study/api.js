@@ -12,9 +12,7 @@ export async function api(path, { method = 'GET', body, token } = {}) {
 
 // Downloads an authenticated resource as a file.
 export async function downloadAuthenticated(path, token, filename) {
-  const res = await fetch(path, { headers: token ? { Authorization: `Bearer ${token}` } : {} });
-  if (!res.ok) throw new ApiError(res.status, `download failed: HTTP ${res.status}`);
-  saveBlob(await res.blob(), filename);
+  saveBlob(await new Rest(() => token || '').blob(path), filename);
 }
 
 export function saveBlob(blob, filename) {

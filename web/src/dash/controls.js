@@ -7,10 +7,14 @@ import { getToken, setToken, clearToken, onTokenChange } from './token.js';
 import { recordWav } from './wav_recorder.js';
 
 export class Controls {
-  constructor(root, rest, { onMessage }) {
+  // onAction(): after an accepted arm/disarm/stop/E-STOP/reset, so that the page reloads what it
+  // shows from /api/state (not every action changes the controller's state and sends an event:
+  // disarming an idle robot still ends the "disarmed by the restart" notice).
+  constructor(root, rest, { onMessage, onAction = () => {} }) {
     this.root = root;
     this.rest = rest;
     this.say = onMessage;
+    this.onAction = onAction;
     this.recorded = null;
     this.connected = false;
     this.estop = { latched: false };
@@ -46,10 +50,15 @@ export class Controls {
 
   latched() { return Boolean(this.estop?.latched); }
 
+  // Whether the control `el` (class "op", "moves" when it would move the robot) may be used now.
+  enabledFor(el) {
+    return this.authorized() && this.connected && !(this.latched() && el.classList.contains('moves'));
+  }
+
   refreshEnabled() {
     const ok = this.authorized();
     const live = ok && this.connected;
-    for (const el of document.querySelectorAll('.op')) el.disabled = !live || (this.latched() && el.classList.contains('moves'));
+    for (const el of document.querySelectorAll('.op')) el.disabled = !this.enabledFor(el);
     const reset = this.banner?.querySelector('#estop-reset');
     if (reset) {
       reset.disabled = !live;
@@ -138,6 +147,7 @@ export class Controls {
     try {
       const r = await this.rest.post(path, body);
       this.say(`${path.split('/').pop()}: ok${r?.state?.state ? ` (${r.state.state})` : ''}`);
+      this.onAction();
     } catch (err) { this.say(`${path}: ${err.message} (HTTP ${err.status})`, true); }
   }
 

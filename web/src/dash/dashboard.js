@@ -24,10 +24,14 @@ function say(text, isError = false) {
 
 const view = new TrialView(document.getElementById('live-trial'), { live: true });
 const liveView = new FrameView(document.getElementById('live-view'), null);
-const controls = new Controls(document.getElementById('controls'), rest, { onMessage: say });
+const controls = new Controls(document.getElementById('controls'), rest, {
+  onMessage: say,
+  onAction: () => refreshState().catch((err) => say(`state: ${err.message}`, true)),
+});
 const history = new History(document.getElementById('history-panel'), rest);
 const scenarios = new ScenarioLibrary(document.getElementById('scenario-panel'), rest, {
   onMessage: say,
+  enabledFor: (el) => controls.enabledFor(el),
   onList: (items) => {
     controls.refreshEnabled();  // the new run buttons follow token, connection and E-STOP
     const scene = document.getElementById('trigger-scene');
@@ -108,6 +112,7 @@ new WsClient({
   onFrame: (f) => {
     if (f.view === -1) {
       liveView.setJpeg(f.jpeg).catch(() => {});
+      liveView.canvas.dataset.frames = String(Number(liveView.canvas.dataset.frames || 0) + 1);  // for tests and the curious
       document.getElementById('live-title').textContent = `live view · head yaw ${f.headYawDeg.toFixed(1)}°`;
     } else view.handleFrame(f);
   },

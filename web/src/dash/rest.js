@@ -24,6 +24,16 @@ export class Rest {
     return data;
   }
 
+  // A binary resource (an export, a media file) as a Blob; a refusal is an ApiError as above.
+  async blob(path) {
+    const res = await fetch(path, { headers: this.headers(), cache: 'no-store' });
+    if (res.ok) return res.blob();
+    const text = await res.text();
+    let data = null;
+    try { data = text ? JSON.parse(text) : null; } catch { data = null; }
+    throw new ApiError(res.status, (data && data.error) || `HTTP ${res.status}`, data && data.detail);
+  }
+
   get(path) { return this.request(path); }
   post(path, json) { return this.request(path, { method: 'POST', json: json ?? {} }); }
   put(path, json) { return this.request(path, { method: 'PUT', json }); }

@@ -4,11 +4,14 @@
 // classifier's classes, the objects the detector can report, and those objects or "not in view"
 // as the expected verdict (GET /api/scenarios → vocabulary).
 export class ScenarioLibrary {
-  constructor(root, rest, { onMessage, onList }) {
+  // enabledFor(el): whether an operator control may be used now (token, stream, E-STOP); the
+  // rows and buttons this library adds later follow it like the page's other controls.
+  constructor(root, rest, { onMessage, onList, enabledFor = () => Boolean(rest.tokenSource()) }) {
     this.root = root;
     this.rest = rest;
     this.say = onMessage;
     this.onList = onList;
+    this.enabledFor = enabledFor;
     this.vocabulary = { sound_classes: [], objects: [], verdicts: ['not in view'] };
     this.editing = null;  // the user scenario being edited: {name, scenario, files}
     this.list = root.querySelector('#scenario-list');
@@ -45,7 +48,7 @@ export class ScenarioLibrary {
       run.className = 'op moves run-scenario';
       run.textContent = 'run';
       run.dataset.scenario = s.name;
-      run.disabled = !this.rest.tokenSource();
+      run.disabled = !this.enabledFor(run);
       run.addEventListener('click', () => this.run(s.name));
       const title = document.createElement('strong');
       title.textContent = s.name;
@@ -67,6 +70,8 @@ export class ScenarioLibrary {
         del.className = 'op delete-scenario';
         del.textContent = 'delete';
         del.addEventListener('click', () => this.remove(s.name));
+        edit.disabled = !this.enabledFor(edit);
+        del.disabled = !this.enabledFor(del);
         li.append(' ', edit, ' ', del);
       }
       li.append(desc);
@@ -154,7 +159,7 @@ export class ScenarioLibrary {
       row.querySelector('.obj-distance').value = existing.distance_m ?? 2;
       row.querySelector('.obj-height').value = existing.height_m ?? 0.6;
     }
-    for (const el of row.querySelectorAll('.op')) el.disabled = !this.rest.tokenSource();
+    for (const el of row.querySelectorAll('.op')) el.disabled = !this.enabledFor(el);
     this.objects.append(row);
   }
 
