@@ -31,6 +31,27 @@ def image_message(cmd_id, data, fmt):
     return struct.pack("<BBHIII", 2, fmt, 0, cmd_id, len(data), 0) + data
 
 
+def encode_jpeg(rgb, width, height, quality=70):
+    """JPEG bytes of a raw RGB image with whichever encoder this Python has (PIL or OpenCV),
+    or None when it has neither (the bridge then sends raw RGB)."""
+    try:
+        from PIL import Image
+        import io
+        out = io.BytesIO()
+        Image.frombytes("RGB", (width, height), rgb).save(out, "JPEG", quality=quality)
+        return out.getvalue()
+    except Exception:
+        pass
+    try:
+        import cv2
+        import numpy
+        bgr = numpy.frombuffer(rgb, dtype=numpy.uint8).reshape(height, width, 3)[:, :, ::-1]
+        ok, buf = cv2.imencode(".jpg", bgr, [cv2.IMWRITE_JPEG_QUALITY, quality])
+        return buf.tobytes() if ok else None
+    except Exception:
+        return None
+
+
 class FakeRobot(object):
     """A robot without NAOqi: joints move at NAO's head speed, the camera returns a given JPEG,
     the microphones give noise plus tone bursts at chosen times."""
@@ -98,6 +119,11 @@ class FakeRobot(object):
 
     def capture(self):
         time.sleep(0.03)
+        with self.lock:
+            pose = (self.angles["HeadYaw"], self.angles["HeadPitch"], self.angles["BodyYaw"])
+        return self.jpeg, 0, 640, 480, pose
+
+    def live_frame(self):
         with self.lock:
             pose = (self.angles["HeadYaw"], self.angles["HeadPitch"], self.angles["BodyYaw"])
         return self.jpeg, 0, 640, 480, pose
@@ -192,6 +218,17 @@ class NaoqiRobot(object):
         yaw, pitch = self.motion.getAngles(["HeadYaw", "HeadPitch"], True)
         return bytes(img[6]), 1, img[0], img[1], (yaw, pitch, self.body_yaw)
 
+    def live_frame(self):
+        # The current image, no settle delay: the dashboard's live panel, not a trial's picture.
+        # JPEG when this Python can encode it (15 raw VGA frames/s would be 14 MB/s of Wi-Fi).
+        img = self.video.getImageRemote(self.camera)
+        yaw, pitch = self.motion.getAngles(["HeadYaw", "HeadPitch"], True)
+        w, h, rgb = img[0], img[1], bytes(img[6])
+        jpeg = encode_jpeg(rgb, w, h)
+        if jpeg is not None:
+            return jpeg, 0, w, h, (yaw, pitch, self.body_yaw)
+        return rgb, 1, w, h, (yaw, pitch, self.body_yaw)
+
     def say(self, text):
         t = time.time()
         self.tts.say(text)
@@ -259,8 +296,8 @@ def serve(args, robot):
                 send_json({"type": "ack", "id": cmd["id"]})
                 threading.Thread(target=run_motion, args=(cmd, lambda: robot.play(
                     cmd["names"], cmd["angles"], cmd["times"]))).start()
-            elif kind == "capture":
-                data, fmt, w, h, pose = robot.capture()
+            elif kind in ("capture", "live_frame"):
+                data, fmt, w, h, pose = robot.capture() if kind == "capture" else robot.live_frame()
                 send_json({"type": "image", "id": cmd["id"], "width": w, "height": h, "head_yaw": pose[0],
                            "head_pitch": pose[1], "body_yaw": pose[2], "hfov_deg": 60.9, "vfov_deg": 47.6})
                 ws.send_binary(image_message(cmd["id"], data, fmt))

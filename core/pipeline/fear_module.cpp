@@ -15,6 +15,20 @@ using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+
+// The last few finished trials, kept for wait_for() callers (run-trial, bench trial), which wait
+// for the trial they just started; the store keeps every trial. Each record holds its clip and
+// views (about 1 MB): keeping 64 made a long-running server's RSS grow by ~60 MB (bench soak).
+constexpr std::size_t kFinishedKept = 8;
+
+void remember_finished(std::map<std::string, TrialRecord>& finished, std::deque<std::string>& order, const TrialRecord& rec) {
+  finished[rec.id] = rec;
+  order.push_back(rec.id);
+  while (order.size() > kFinishedKept) {
+    finished.erase(order.front());
+    order.pop_front();
+  }
+}
 constexpr double kDeg = 180.0 / M_PI;
 
 double wrap_deg(double a) {
@@ -404,8 +418,7 @@ void FearModule::worker_loop() {
         rec.abort_stage = "armed";
         rec.expected_verdict = p.expected;
         rec.true_azimuth_deg = p.true_azimuth_deg;
-        finished_[rec.id] = rec;
-        finished_order_.push_back(rec.id);
+        remember_finished(finished_, finished_order_, rec);
         last_ = rec;
         lock.unlock();
         publish(event::kTrialAborted, rec.id, 0.0, {{"reason", rec.abort_reason}, {"stage", rec.abort_stage}});
@@ -440,12 +453,7 @@ void FearModule::worker_loop() {
     run_trial(*trial);
     {
       std::lock_guard lock(mutex_);
-      finished_[trial->rec.id] = trial->rec;
-      finished_order_.push_back(trial->rec.id);
-      while (finished_order_.size() > 64) {
-        finished_.erase(finished_order_.front());
-        finished_order_.pop_front();
-      }
+      remember_finished(finished_, finished_order_, trial->rec);
       last_ = trial->rec;
       active_.reset();
     }
@@ -496,12 +504,11 @@ void FearModule::run_trial(Trial& t) {
   std::atomic<double> class_ms{-1};
   std::promise<std::string> sound_class_promise;  // for per-sound fear classes
   auto sound_class_future = sound_class_promise.get_future().share();
-  bool sound_class_set = false;
+  // Set by the classifier thread and by the abort path, possibly at once: exchange() lets exactly
+  // one of them set the promise (a second set_value would throw future_error and terminate).
+  std::atomic<bool> sound_class_set{false};
   auto set_sound_class = [&](const std::string& s) {
-    if (!sound_class_set) {
-      sound_class_set = true;
-      sound_class_promise.set_value(s);
-    }
+    if (!sound_class_set.exchange(true)) sound_class_promise.set_value(s);
   };
   const double plan_start_rel = rel();
 

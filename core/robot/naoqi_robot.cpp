@@ -193,6 +193,7 @@ void NaoqiRobot::on_text(const std::string& text) {
     turn_busy_ = play_busy_ = false;
     connected_ = true;
     ++connections_;
+    live_unsupported_ = false;  // a new bridge may well have them
     if (session) session->send(json{{"type", "welcome"}, {"protocol", 1}}.dump());
     spdlog::info("naoqi bridge connected: {}", m.dump());
     cv_.notify_all();
@@ -228,7 +229,10 @@ void NaoqiRobot::on_binary(const std::uint8_t* d, std::size_t n) {
     std::lock_guard lock(mutex_);
     const auto it = waiting_.find(id);
     const auto meta = image_meta_.find(id);
-    if (it == waiting_.end() || meta == image_meta_.end()) return;
+    if (it == waiting_.end() || meta == image_meta_.end()) {
+      if (meta != image_meta_.end()) image_meta_.erase(meta);  // an image that came after its caller gave up
+      return;
+    }
     it->second = Reply{meta->second, std::move(bytes)};
     it->second->message["format_byte"] = d[1];
     image_meta_.erase(meta);
@@ -354,20 +358,19 @@ bool NaoqiRobot::wait(MotionPart part, double timeout_s) {
   return ok;
 }
 
-CameraImage NaoqiRobot::capture() {
-  const auto reply = call({{"type", "capture"}}, params_.command_timeout_s);
-  if (!reply.binary) throw RobotError("capture: no image data");
+CameraImage NaoqiRobot::image_from(const Reply& reply, const std::string& what) const {
+  if (!reply.binary) throw RobotError(what + ": no image data");
   const auto& m = reply.message;
   CameraImage img;
   const int w = m.value("width", 0), h = m.value("height", 0);
   if (reply.message.value("format_byte", 0) == 1) {  // raw RGB from ALVideoDevice
     if (w <= 0 || h <= 0 || w > 4096 || h > 4096 || reply.binary->size() != static_cast<std::size_t>(w) * h * 3)
-      throw RobotError("capture: raw image size does not match width x height x 3");
+      throw RobotError(what + ": raw image size does not match width x height x 3");
     cv::Mat rgb(h, w, CV_8UC3, reply.binary->data());
     cv::cvtColor(rgb, img.bgr, cv::COLOR_RGB2BGR);
   } else {
     img.bgr = cv::imdecode(*reply.binary, cv::IMREAD_COLOR);
-    if (img.bgr.empty()) throw RobotError("capture: undecodable JPEG");
+    if (img.bgr.empty()) throw RobotError(what + ": undecodable JPEG");
   }
   img.head_yaw_rad = m.value("head_yaw", 0.0);
   img.head_pitch_rad = m.value("head_pitch", 0.0);
@@ -376,6 +379,23 @@ CameraImage NaoqiRobot::capture() {
   img.vfov_deg = m.value("vfov_deg", 47.6);
   img.t_s = now_s();
   return img;
+}
+
+CameraImage NaoqiRobot::capture() { return image_from(call({{"type", "capture"}}, params_.command_timeout_s), "capture"); }
+
+std::optional<CameraImage> NaoqiRobot::live_view() {
+  // A live frame is worth nothing late: a short timeout keeps the live camera's thread from
+  // queueing behind a slow robot, and a bridge that predates live frames is asked once only.
+  if (!connected_ || live_unsupported_) return std::nullopt;
+  try {
+    return image_from(call({{"type", "live_frame"}}, kLiveFrameTimeoutS), "live frame");
+  } catch (const RobotError& e) {
+    if (std::string(e.what()).find("unknown command") != std::string::npos) {
+      live_unsupported_ = true;
+      spdlog::warn("naoqi bridge: no live frames ({}); update bridge/startle_bridge.py", e.what());
+    }
+    return std::nullopt;
+  }
 }
 
 Speech NaoqiRobot::say(const std::string& text) {

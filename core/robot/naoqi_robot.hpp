@@ -43,6 +43,10 @@ class NaoqiRobot : public Robot {
   void play(const JointTrajectory& trajectory) override;
   bool wait(MotionPart part, double timeout_s) override;
   CameraImage capture() override;
+  // The bridge's current camera image ("live_frame": no settle delay, JPEG); nullopt when not
+  // connected, when the bridge does not answer within kLiveFrameTimeoutS, or predates live frames.
+  std::optional<CameraImage> live_view() override;
+  static constexpr double kLiveFrameTimeoutS = 0.5;
   Speech say(const std::string& text) override;
   JointState state() const override;
   void stop() override;
@@ -55,6 +59,7 @@ class NaoqiRobot : public Robot {
   };
   // Sends a command and waits for its reply ("ack" for motions, the result otherwise).
   Reply call(nlohmann::json command, double timeout_s) const;
+  CameraImage image_from(const Reply& reply, const std::string& what) const;  // decodes an image reply
   void on_text(const std::string& text);
   void on_binary(const std::uint8_t* data, std::size_t size);
   void on_disconnect(const std::string& reason);
@@ -75,6 +80,7 @@ class NaoqiRobot : public Robot {
   std::int64_t turn_id_ = 0, play_id_ = 0;  // the command whose "done" ends that motion
   bool turn_busy_ = false, play_busy_ = false;
   std::string lost_reason_;
+  std::atomic<bool> live_unsupported_{false};
 
   std::mutex audio_mutex_;
   AudioCallback audio_cb_;

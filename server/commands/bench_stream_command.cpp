@@ -3,6 +3,9 @@
 // Phase 1: all clients read; phase 2: --stalled more clients connect and stop reading. Prints
 // delivered fps per client (median), p95 frame latency (publish → client decode), the phase-2 /
 // phase-1 fps ratio of the reading clients, and the server's peak RSS.
+// --source live (default) streams what the dashboard's live panel gets: SimRobot's rendered view
+// of a room with a real photo in it, JPEG-encoded by the product's LiveCamera, while the head
+// sweeps; --source synthetic streams pre-encoded frames, which measures the server alone.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -23,6 +26,8 @@
 
 #include "core/config/config_loader.hpp"
 #include "core/pipeline/event_bus.hpp"
+#include "core/pipeline/live_camera.hpp"
+#include "core/robot/sim_robot.hpp"
 #include "server/app/server_app.hpp"
 #include "server/cli/command_registry.hpp"
 #include "server/cli/json_output.hpp"
@@ -40,6 +45,7 @@ struct Options {
   double seconds = 10;
   int stalled = 1;
   int width = 640, height = 480;
+  std::string source = "live";  // live | synthetic
   bool json = false;
 };
 
@@ -80,6 +86,55 @@ std::vector<std::shared_ptr<const std::vector<std::uint8_t>>> make_frames(int w,
   return out;
 }
 
+// The product's live feed: LiveCamera on a SimRobot whose head sweeps ±40° (so every frame is a
+// new rendering), until the parent closes `control_fd`.
+// `clock_fd` gets the offset from the frames' timestamps (the robot's clock) to CLOCK_MONOTONIC,
+// which the parent's latency measurement uses.
+void publish_live_until_closed(const Options& o, startle::pipeline::EventBus& bus, int control_fd, int clock_fd) {
+  namespace robot = startle::robot;
+  robot::SimRobotParams rp;
+  rp.speech_blocks = false;
+  robot::SceneCameraSpec scene;
+  scene.camera.width = o.width;
+  scene.camera.height = o.height;
+  const std::filesystem::path photo = "/usr/share/darknet/data/dog.jpg";  // Debian's darknet
+  if (std::filesystem::exists(photo)) scene.objects.push_back({"dog", photo, {0, 0, 1, 1}, 0, 2, 0.6, 0});
+  auto sim = std::make_shared<robot::SimRobot>(rp, scene, [](const std::vector<float>& mono, int sr, const robot::SoundPlacement&) {
+    startle::audio::AudioClip c;  // no sounds in this bench
+    c.sample_rate = sr;
+    c.channels.assign(4, mono);
+    return c;
+  });
+  const double offset = mono_now() - sim->now_s();
+  if (::write(clock_fd, &offset, sizeof offset) != sizeof offset) throw std::runtime_error("pipe");
+  startle::pipeline::LiveCamera live(sim, bus, o.fps, [] { return true; });
+  for (int i = 0;; ++i) {
+    char c;
+    if (::read(control_fd, &c, 1) == 0) break;
+    sim->turn({(i % 2 ? 40.0 : -40.0) * M_PI / 180.0, 0, 0});
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  live.stop();
+}
+
+// Pre-encoded frames at `fps` until the parent closes `control_fd`.
+void publish_synthetic_until_closed(const Options& o, startle::pipeline::EventBus& bus, int control_fd, int clock_fd) {
+  const auto frames = make_frames(o.width, o.height, 30);
+  const double offset = 0;  // stamped with mono_now() itself
+  if (::write(clock_fd, &offset, sizeof offset) != sizeof offset) throw std::runtime_error("pipe");
+  const auto period = std::chrono::duration<double>(1.0 / o.fps);
+  auto next = std::chrono::steady_clock::now();
+  for (std::uint64_t i = 0;; ++i) {
+    char c;
+    if (::read(control_fd, &c, 1) == 0) break;  // parent closed: stop
+    auto e = startle::pipeline::make_event("frame", "", mono_now(), {{"view", -1}, {"head_yaw_deg", 0.0}});
+    e.jpeg = frames[i % frames.size()];
+    bus.publish(std::move(e));
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+    std::this_thread::sleep_until(next);
+  }
+}
+
 // The child: a real server publishing live frames at `fps` until the parent closes `control`.
 [[noreturn]] void run_server_child(const Options& o, int port_fd, int control_fd, int result_fd) {
   int code = 0;
@@ -94,23 +149,11 @@ std::vector<std::shared_ptr<const std::vector<std::uint8_t>>> make_frames(int w,
     {
       startle::server::ServerApp app(cfg, bus, nullptr);
       app.start();
-      const auto frames = make_frames(o.width, o.height, 30);
       const unsigned short port = app.port();
       if (::write(port_fd, &port, sizeof port) != sizeof port) throw std::runtime_error("pipe");
-      // Publish until the parent closes the control pipe (poll it without blocking).
       ::fcntl(control_fd, F_SETFL, O_NONBLOCK);
-      const auto period = std::chrono::duration<double>(1.0 / o.fps);
-      auto next = std::chrono::steady_clock::now();
-      for (std::uint64_t i = 0;; ++i) {
-        char c;
-        const auto n = ::read(control_fd, &c, 1);
-        if (n == 0) break;  // parent closed: stop
-        auto e = startle::pipeline::make_event("frame", "", mono_now(), {{"view", -1}, {"head_yaw_deg", 0.0}});
-        e.jpeg = frames[i % frames.size()];
-        bus.publish(std::move(e));
-        next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
-        std::this_thread::sleep_until(next);
-      }
+      if (o.source == "live") publish_live_until_closed(o, bus, control_fd, port_fd);
+      else publish_synthetic_until_closed(o, bus, control_fd, port_fd);
       app.stop();
     }
     const double rss = peak_rss_mb();
@@ -125,8 +168,8 @@ std::vector<std::shared_ptr<const std::vector<std::uint8_t>>> make_frames(int w,
 
 class BenchClient : public std::enable_shared_from_this<BenchClient> {
  public:
-  BenchClient(asio::io_context& ioc, unsigned short port, bool reads, const std::atomic<int>& phase)
-      : ws_(ioc), reads_(reads), phase_(phase) {
+  BenchClient(asio::io_context& ioc, unsigned short port, bool reads, const std::atomic<int>& phase, double clock_offset)
+      : ws_(ioc), reads_(reads), phase_(phase), clock_offset_(clock_offset) {
     ws_.next_layer().connect({asio::ip::make_address("127.0.0.1"), port});
     ws_.read_message_max(16 << 20);
     ws_.handshake("127.0.0.1:" + std::to_string(port), "/ws");
@@ -152,7 +195,7 @@ class BenchClient : public std::enable_shared_from_this<BenchClient> {
           const auto d = startle::server::decode_frame(msg);
           const int p = self->phase_.load();
           if (p >= 0 && p < 3) ++self->frames[static_cast<std::size_t>(p)];
-          if (p == 1) self->latencies_ms.push_back((mono_now() - d.header.t) * 1000.0);
+          if (p == 1) self->latencies_ms.push_back((mono_now() - (d.header.t + self->clock_offset_)) * 1000.0);
         } catch (const std::exception&) {
         }
       }
@@ -164,6 +207,7 @@ class BenchClient : public std::enable_shared_from_this<BenchClient> {
   beast::flat_buffer buffer_;
   bool reads_;
   const std::atomic<int>& phase_;
+  double clock_offset_;
 };
 
 double median(std::vector<double> v) {
@@ -185,6 +229,7 @@ int bench(const Options& o) {
   if (o.fps < 1 || o.fps > 240) throw startle::cli::UsageError("--fps must be in 1..240");
   if (!(o.seconds >= 1 && o.seconds <= 600)) throw startle::cli::UsageError("--seconds must be in 1..600");
   if (o.stalled < 0 || o.stalled > 100) throw startle::cli::UsageError("--stalled must be in 0..100");
+  if (o.source == "live" && o.fps > 60) throw startle::cli::UsageError("--fps must be in 1..60 with --source live");
   int port_pipe[2], control_pipe[2], result_pipe[2];
   if (::pipe(port_pipe) || ::pipe(control_pipe) || ::pipe(result_pipe)) throw std::runtime_error("pipe failed");
   std::cout.flush();
@@ -204,11 +249,16 @@ int bench(const Options& o) {
     ::waitpid(pid, nullptr, 0);
     throw std::runtime_error("the bench server did not start");
   }
+  double clock_offset = 0;  // frame timestamp + offset = CLOCK_MONOTONIC
+  if (::read(port_pipe[0], &clock_offset, sizeof clock_offset) != sizeof clock_offset) {
+    ::waitpid(pid, nullptr, 0);
+    throw std::runtime_error("the bench server did not start publishing");
+  }
 
   asio::io_context ioc;
   std::atomic<int> phase{0};
   std::vector<std::shared_ptr<BenchClient>> readers, stalled;
-  for (int i = 0; i < o.clients; ++i) readers.push_back(std::make_shared<BenchClient>(ioc, port, true, phase));
+  for (int i = 0; i < o.clients; ++i) readers.push_back(std::make_shared<BenchClient>(ioc, port, true, phase, clock_offset));
   for (auto& c : readers) c->start();
   auto guard = asio::make_work_guard(ioc);
   std::thread io([&] { ioc.run(); });
@@ -219,7 +269,7 @@ int bench(const Options& o) {
   phase = 3;  // between phases: not counted
   if (o.stalled > 0) {
     asio::post(ioc, [&] {
-      for (int i = 0; i < o.stalled; ++i) stalled.push_back(std::make_shared<BenchClient>(ioc, port, false, phase));
+      for (int i = 0; i < o.stalled; ++i) stalled.push_back(std::make_shared<BenchClient>(ioc, port, false, phase, clock_offset));
     });
     sleep_s(2.0);  // let the stalled clients' socket buffers fill up
     phase = 2;
@@ -246,13 +296,14 @@ int bench(const Options& o) {
     lat.insert(lat.end(), c->latencies_ms.begin(), c->latencies_ms.end());
   }
   const double m1 = median(fps1);
-  json result = {{"fps_per_client_median", m1},
+  json result = {{"source", o.source},
+                 {"fps_per_client_median", m1},
                  {"p95_latency_ms", percentile(lat, 0.95)},
                  {"fps_ratio_with_stalled", o.stalled > 0 && m1 > 0 ? json(median(fps2) / m1) : json(nullptr)},
                  {"server_rss_mb_max", rss}};
   if (!o.json) {
     std::cout << "clients " << o.clients << " (+" << o.stalled << " stalled), " << o.fps << " fps offered, "
-              << o.width << "x" << o.height << " JPEG, " << o.seconds << " s per phase\n";
+              << o.width << "x" << o.height << " JPEG (" << o.source << "), " << o.seconds << " s per phase\n";
   }
   startle::cli::print_result(result, o.json);
   return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 1;
@@ -266,6 +317,8 @@ startle::cli::CommandRegistration registration{{"bench", "stream", "Benchmark We
   app.add_option("--stalled", o->stalled, "clients that stop reading in phase 2");
   app.add_option("--width", o->width, "frame width")->check(CLI::Range(16, 4096));
   app.add_option("--height", o->height, "frame height")->check(CLI::Range(16, 4096));
+  app.add_option("--source", o->source, "live: SimRobot's rendered view through LiveCamera; synthetic: pre-encoded frames")
+      ->check(CLI::IsMember({"live", "synthetic"}));
   startle::cli::add_json_flag(app, o->json);
   return [o] { return bench(*o); };
 }}};

@@ -5,8 +5,10 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <atomic>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/pipeline/live_camera.hpp"
 #include "core/robot/naoqi_robot.hpp"
 #include "tests/pipeline/small_collaborators.hpp"
 #include "tests/support/test_env.hpp"
@@ -138,4 +140,41 @@ TEST(FakeBridge, BridgeDyingMidTrialAbortsAndTheNextBridgeWorks) {
   ASSERT_TRUE(rec);
   ASSERT_EQ(rec->state, "done") << rec->abort_reason;
   EXPECT_EQ(rec->verdict->label(), "dog");
+}
+
+// The live panel on a real NAO: `live_frame` over the protocol gives the bridge's current image
+// and head pose, fast enough for the live camera's rate, and nothing without a bridge.
+TEST(FakeBridge, LiveViewIsTheBridgesCurrentImageAndPoseAtTheLiveRate) {
+  robot::NaoqiParams p;
+  p.port = 0;
+  p.command_timeout_s = 5;
+  auto nao = std::make_shared<robot::NaoqiRobot>(p);
+  EXPECT_FALSE(nao->live_view()) << "no bridge connected yet";
+  BridgeProcess bridge(nao->port(), red_jpeg());
+  ASSERT_TRUE(bridge.started());
+  ASSERT_TRUE(nao->wait_connected(20));
+  const auto first = nao->live_view();
+  ASSERT_TRUE(first);
+  ASSERT_EQ(first->bgr.cols, 640);
+  ASSERT_EQ(first->bgr.rows, 480);
+  const auto px = first->bgr.at<cv::Vec3b>(240, 320);  // the bridge's image (BGR 30, 30, 220)
+  EXPECT_NEAR(px[2], 220, 12);
+  EXPECT_NEAR(px[0], 30, 12);
+  nao->turn({20 * M_PI / 180, 0, 0});
+  ASSERT_TRUE(nao->wait(robot::MotionPart::Turn, 5));
+  const auto turned = nao->live_view();
+  ASSERT_TRUE(turned);
+  EXPECT_NEAR(turned->head_yaw_rad * 180 / M_PI, 20, 0.5);
+
+  EventBus bus;
+  std::atomic<int> frames{0};
+  auto sub = bus.subscribe([&](const TrialEvent& e) { frames += e.type == event::kFrame && e.jpeg != nullptr; }, 1000);
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    LiveCamera live(nao, bus, 15, [] { return true; });
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  }
+  bus.flush();
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GE(frames / secs, 10.0) << frames << " live frames from the bridge in " << secs << " s";
 }
