@@ -5,7 +5,7 @@
 # one JSON object. Exits non-zero if any target found a crash, a timeout, an OOM or a leak.
 # Used by `make fuzz`; the build directory (default build-fuzz) must hold the built targets.
 #
-#   tests/fuzz/run.sh [target ...]        FUZZ_SECONDS=30 FUZZ_JOBS=2 FUZZ_BUILD_DIR=build-fuzz
+#   tests/fuzz/run.sh [target ...]        FUZZ_SECONDS=30 FUZZ_JOBS=2 FUZZ_BUILD_DIR=build-fuzz FUZZ_EXTRA_ARGS=
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 
@@ -66,6 +66,10 @@ run_one() {
   # without it). Leak detection stays on everywhere (in the server targets it costs a third of
   # the executions; -detect_leaks=0 would turn LeakSanitizer off altogether, even at exit).
   case $t in http_request|ws_message) args+=(-entropic=0) ;; esac
+  # FUZZ_EXTRA_ARGS: more libFuzzer flags for every target, e.g. "-detect_leaks=0" for long runs
+  # of the server targets, where the per-input leak check costs a third of the executions.
+  # shellcheck disable=SC2206
+  [ -n "${FUZZ_EXTRA_ARGS:-}" ] && args+=($FUZZ_EXTRA_ARGS)
   local start end rc
   start=$(date +%s)
   STARTLE_FUZZ_TMP="$work" nice -n 10 "$bin" "${args[@]}" "$work/corpus" > "$work/log" 2>&1

@@ -4,27 +4,14 @@
 // that trial's three views with their boxes, the pie, the planned joints (and, as the trial ends,
 // its verdict) — compared with the trial's REST record — with the executed joints drawn on top
 // of the plan. Screenshot: artifacts/screenshots/catchup-*.png.
-import { assert, launchBrowser, newPage, screenshot, startServer } from './support/harness.mjs';
+import { api as rest, assert, launchBrowser, newPage, screenshot, sleep, startServer, waitIdle as waitIdleAs } from './support/harness.mjs';
 
 const TOKEN = 'catchup-test-operator-token-0123456789abc';
 const TRIAL_TIMEOUT = 180000;
 
-async function api(server, path, { method = 'GET', body } = {}) {
-  const headers = { Authorization: `Bearer ${TOKEN}` };
-  if (body !== undefined) headers['Content-Type'] = 'application/json';
-  const res = await fetch(server.url + path, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
-  return { status: res.status, json: await res.json().catch(() => null) };
-}
+const api = (server, path, opts = {}) => rest(server, path, { token: TOKEN, ...opts });
 
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-async function waitIdle(server) {
-  const deadline = Date.now() + 60000;
-  while ((await api(server, '/api/state')).json.controller?.trial) {
-    if (Date.now() > deadline) throw new Error('controller stayed busy');
-    await sleep(100);
-  }
-}
+const waitIdle = (server) => waitIdleAs(server, { token: TOKEN });
 
 // Polls the stored trial until it has the scores (so views, boxes, pie and plan are all stored)
 // and returns the record — or null when it finished before we got there.

@@ -7,28 +7,15 @@
 // runs the scenario again with that seed and the same arm motion; after a restart of an armed
 // server the page says the robot was disarmed by the restart, until an operator arms or disarms.
 // Screenshots: artifacts/screenshots/details-*.png.
-import { assert, launchBrowser, newPage, screenshot, startServer } from './support/harness.mjs';
+import { api as rest, assert, launchBrowser, newPage, screenshot, sleep, startServer, waitIdle as waitIdleAs } from './support/harness.mjs';
 
 const TOKEN = 'details-test-operator-token-0123456789abcd';
 const TRIAL_TIMEOUT = 180000;  // a trial under ASan on a loaded machine
 const SEED = 424242;
 
-async function api(server, path, { method = 'GET', body } = {}) {
-  const headers = { Authorization: `Bearer ${TOKEN}` };
-  if (body !== undefined) headers['Content-Type'] = 'application/json';
-  const res = await fetch(server.url + path, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
-  return { status: res.status, json: await res.json().catch(() => null) };
-}
+const api = (server, path, opts = {}) => rest(server, path, { token: TOKEN, ...opts });
 
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-async function waitIdle(server) {
-  const deadline = Date.now() + 60000;
-  while ((await api(server, '/api/state')).json.controller?.trial) {
-    if (Date.now() > deadline) throw new Error('controller stayed busy');
-    await sleep(100);
-  }
-}
+const waitIdle = (server) => waitIdleAs(server, { token: TOKEN });
 
 async function waitDone(server, id) {
   const deadline = Date.now() + TRIAL_TIMEOUT;

@@ -5,19 +5,14 @@
 // does not replace), and deletes it; a forced bad scenario gets 422 naming the field and is not
 // stored. Screenshot: artifacts/screenshots/scenario-form.png.
 import { readFileSync } from 'node:fs';
-import { assert, launchBrowser, newPage, screenshot, sourceDir, startServer } from './support/harness.mjs';
+import { api as rest, assert, launchBrowser, newPage, screenshot, sourceDir, startServer } from './support/harness.mjs';
 
 const TOKEN = 'scenario-form-test-operator-token-0123456789';
 const dogBark = JSON.parse(readFileSync(`${sourceDir}/config/scenarios/dog_bark.json`, 'utf8'));
 const SOUND = dogBark.sound.file;
 const PHOTO = dogBark.scene.objects[0].photo;
 
-async function api(server, path, { method = 'GET', body } = {}) {
-  const headers = { Authorization: `Bearer ${TOKEN}` };
-  if (body !== undefined) headers['Content-Type'] = 'application/json';
-  const res = await fetch(server.url + path, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
-  return { status: res.status, json: await res.json().catch(() => null) };
-}
+const api = (server, path, opts = {}) => rest(server, path, { token: TOKEN, ...opts });
 
 let server, browser, failed = false;
 try {

@@ -73,6 +73,26 @@ export async function screenshot(page, name) {
   return file;
 }
 
+export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+// One JSON REST call to a test server (with the operator token when given): {status, json},
+// json null when the body is not JSON.
+export async function api(server, path, { method = 'GET', body, token } = {}) {
+  const headers = token ? { Authorization: `Bearer ${token}` } : {};
+  if (body !== undefined) headers['Content-Type'] = 'application/json';
+  const res = await fetch(server.url + path, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
+  return { status: res.status, json: await res.json().catch(() => null) };
+}
+
+// Waits until the server's controller runs no trial.
+export async function waitIdle(server, { token, timeoutMs = 60000 } = {}) {
+  const deadline = Date.now() + timeoutMs;
+  while ((await api(server, '/api/state', { token })).json?.controller?.trial) {
+    if (Date.now() > deadline) throw new Error('controller stayed busy');
+    await sleep(100);
+  }
+}
+
 export function assert(cond, message) {
   if (!cond) throw new Error(`assertion failed: ${message}`);
 }
