@@ -4,6 +4,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Blocking HTTP/WebSocket clients for tests over real sockets (tests/support/http_client.hpp):
+# their Beast/Asio code is compiled here once instead of in every test file that uses them.
+add_library(startle_test_support STATIC support/http_client.cpp)
+target_link_libraries(startle_test_support PUBLIC startle_flags nlohmann_json::nlohmann_json Boost::headers
+  Threads::Threads)
+target_compile_definitions(startle_test_support PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW)
+
 file(GLOB STARTLE_TEST_AREAS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(area_dir ${STARTLE_TEST_AREAS})
   if(NOT IS_DIRECTORY ${area_dir})
@@ -19,7 +26,7 @@ foreach(area_dir ${STARTLE_TEST_AREAS})
   target_link_libraries(${target} PRIVATE startle_models startle_core GTest::gtest GTest::gtest_main)
   if(area STREQUAL "server")
     # In-process server tests use the same HTTP/WebSocket/REST objects as the executable.
-    target_link_libraries(${target} PRIVATE startle_server)
+    target_link_libraries(${target} PRIVATE startle_server startle_test_support)
   endif()
   target_compile_definitions(${target} PRIVATE
     STARTLE_BINARY="$<TARGET_FILE:startle>"

@@ -23,7 +23,7 @@ void check(const OnsetConfig& c) {
   if (!(c.refractory_s >= 0 && c.refractory_s <= 60)) throw AudioError("onset: refractory_s must be in [0, 60]");
   if (!(c.floor_window_s >= 0.1 && c.floor_window_s <= 60)) throw AudioError("onset: floor_window_s must be in [0.1, 60]");
   if (!(c.floor_percentile >= 0 && c.floor_percentile <= 1)) throw AudioError("onset: floor_percentile must be in [0, 1]");
-  if (!(c.emerge_db >= 0 && c.emerge_db <= 40)) throw AudioError("onset: emerge_db must be in [0, 40]");
+  if (!(c.emerge_db >= 0 && c.emerge_db <= 120)) throw AudioError("onset: emerge_db must be in [0, 120]");
   if (!(c.refine_window_s >= c.frame_s && c.refine_window_s <= 1.0)) throw AudioError("onset: refine_window_s must be in [frame_s, 1 s]");
 }
 
@@ -153,7 +153,9 @@ void OnsetDetector::process_frame() {
   // The sound's own level: what the frame adds to the background.
   const double sound_level = to_db(std::max(0.0, p - floor_power));
   const bool loud = sound_level >= config_.threshold_dbfs;
-  const bool above_floor = level - to_db(floor_power) >= config_.rise_db;
+  // A frame triggers only once the sound has emerged emerge_db above the floor as well: the
+  // refined onset is where it emerged that far, so a sound that never does has no onset.
+  const bool above_floor = level - to_db(floor_power) >= std::max(config_.rise_db, config_.emerge_db);
   // Sudden: the level rose rise_db within the rise window — counted from the sample where the
   // sound emerged from the floor, or (a jump from a steady level above the floor, e.g. over a
   // murmur) above the quietest frame of the window.

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/config/config_error.hpp"
+#include "core/config/redacted.hpp"
 #include "core/config/schema_validator.hpp"
 
 namespace startle::config {
@@ -55,6 +56,14 @@ const json& Config::at(const std::string& dotted_path) const {
   return *node;
 }
 
+json redacted(const json& root) {
+  json out = root;
+  if (out.contains("server") && out["server"].is_object() && out["server"].contains("operator_token") &&
+      out["server"]["operator_token"].is_string() && !out["server"]["operator_token"].get<std::string>().empty())
+    out["server"]["operator_token"] = "(set)";
+  return out;
+}
+
 fs::path startle_home() {
   if (const char* env = std::getenv("STARTLE_HOME"); env && *env) return fs::path(env);
   return fs::path(STARTLE_SOURCE_DIR);
@@ -101,6 +110,40 @@ void apply_override(json& document, const std::string& assignment) {
 
 namespace {
 
+// Settings that once had two keys (with different defaults) or did nothing. Each now has one key;
+// a config that still uses an old one is refused with the key to use instead, so that no file
+// silently keeps a setting the product no longer reads.
+struct RetiredKey {
+  const char* path;    // dotted
+  const char* advice;  // what to do instead
+};
+constexpr RetiredKey kRetiredKeys[] = {
+    {"pipeline.detector", "use detector.model instead"},
+    {"pipeline.sound_model", "use sound.model instead"},
+    {"pipeline.motion_models", "use motion.models_dir instead"},
+    {"pipeline.sensitivity", "use audio.sensitivity instead"},
+    {"pipeline.control_period_s", "use kinematics.control_period_s instead"},
+    {"pipeline.merge_bearing_deg", "use detector.merge_tolerance_deg instead"},
+    {"detector.capture_offset_deg", "use kinematics.head_turn.capture_offset_deg instead"},
+    {"detector.camera", "use sim.camera instead (NAO's own frames carry their field of view)"},
+    {"sim.sample_rate", "use audio.sample_rate instead"},
+    {"robot.naoqi.connect_timeout_s", "remove it: it never had an effect (startle waits for the bridge as long as it runs)"},
+};
+
+void refuse_retired_keys(const json& document, const std::string& origin) {
+  for (const auto& r : kRetiredKeys) {
+    const json* node = &document;
+    std::stringstream parts(r.path);
+    std::string part;
+    bool present = true;
+    while (present && std::getline(parts, part, '.')) {
+      present = node->is_object() && node->contains(part);
+      if (present) node = &(*node)[part];
+    }
+    if (present) throw ConfigError(origin, r.path, std::string("this key is gone; ") + r.advice);
+  }
+}
+
 bool has_key(const json& document, const char* section, const char* key) {
   return document.contains(section) && document[section].is_object() && document[section].contains(key);
 }
@@ -120,6 +163,7 @@ void derive_data_paths(const json& document, json& root) {
 
 Config validate_config(const json& document, const std::string& origin, const fs::path& path_base,
                        const fs::path& schema_dir) {
+  refuse_retired_keys(document, origin);
   const json schema = load_schema(schema_dir);
   ValidationContext ctx{origin, path_base, schema_dir.parent_path()};
   json root = validate(document, schema, ctx);

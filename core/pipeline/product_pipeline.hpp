@@ -3,6 +3,8 @@
 // the configured robot, built from a validated config. Header-only on purpose: it ties models/
 // into core/pipeline, and models/ links after core/ (the executable and tests include this).
 #pragma once
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -13,12 +15,14 @@
 
 #include "core/audio/audio_error.hpp"
 #include "core/audio/audio_io.hpp"
+#include "core/audio/audio_settings.hpp"
 #include "core/audio/mic_array.hpp"
 #include "core/audio/mic_array_simulator.hpp"
 #include "core/audio/sound_watcher.hpp"
 #include "core/config/config_loader.hpp"
 #include "core/kinematics/arm_retargeter.hpp"
 #include "core/kinematics/head_turn.hpp"
+#include "core/kinematics/kinematics_config.hpp"
 #include "core/kinematics/nao_model.hpp"
 #include "core/pipeline/fear_module.hpp"
 #include "core/pipeline/scenario.hpp"
@@ -88,10 +92,10 @@ class ObjectDetector : public ObjectDetectorPort {
 
 class Motion : public MotionPort {
  public:
-  explicit Motion(motion::MotionGenerator g) : g_(std::move(g)) {}
+  Motion(motion::MotionGenerator g, motion::SampleOptions options) : g_(std::move(g)), options_(options) {}
   std::vector<std::string> fear_classes() const override { return g_.fear_classes(); }
   HumanMotion sample(const std::string& fear_class, std::uint64_t seed) const override {
-    const auto s = g_.sample(fear_class, seed);
+    const auto s = g_.sample(fear_class, seed, options_);
     HumanMotion m;
     m.fear_class = s.fear_class;
     m.seed = s.seed;
@@ -108,12 +112,13 @@ class Motion : public MotionPort {
 
  private:
   motion::MotionGenerator g_;
+  motion::SampleOptions options_;
 };
 
 class Retarget : public RetargetPort {
  public:
-  Retarget(kinematics::NaoModel model, double control_period_s, double lead_in_s)
-      : model_(std::move(model)), r_(model_), period_(control_period_s), lead_in_(lead_in_s) {}
+  Retarget(kinematics::NaoModel model, kinematics::RetargetParams params, double control_period_s, double lead_in_s)
+      : model_(std::move(model)), r_(model_, params), period_(control_period_s), lead_in_(lead_in_s) {}
   robot::JointTrajectory retarget(const HumanMotion& m) const override {
     std::vector<kinematics::HumanArmFrame> frames;
     for (const auto& p : m.frames) {
@@ -136,9 +141,9 @@ class Retarget : public RetargetPort {
 
 class HeadTurn : public TurnPlannerPort {
  public:
-  explicit HeadTurn(kinematics::NaoModel model) : model_(std::move(model)) {}
+  HeadTurn(kinematics::NaoModel model, kinematics::HeadTurnParams params) : model_(std::move(model)), params_(params) {}
   TurnPlan plan(double azimuth_deg) const override {
-    const auto h = kinematics::plan_head_turn(model_, azimuth_deg);
+    const auto h = kinematics::plan_head_turn(model_, azimuth_deg, params_);
     TurnPlan p;
     p.target = {h.head_yaw_rad, h.head_pitch_rad, h.body_turn_rad};
     for (std::size_t i = 0; i < 3; ++i) {
@@ -150,6 +155,7 @@ class HeadTurn : public TurnPlannerPort {
 
  private:
   kinematics::NaoModel model_;
+  kinematics::HeadTurnParams params_;
 };
 
 }  // namespace product
@@ -239,8 +245,10 @@ class FearPipeline {
   std::vector<std::string> fear_classes_, sound_classes_, detector_objects_;
 };
 
-// Builds robot + models + FearModule from a validated config (sections robot, sim, pipeline,
-// fusion, scenarios). The module is started (listening) but not armed.
+// Builds robot + models + FearModule from a validated config. Every section the trial depends on
+// is read here, and only here: audio (watcher, microphones, sample rate), kinematics (NAO model,
+// retargeting, head turn and views), detector, sound, motion, fusion, pipeline, robot, sim and
+// scenarios. The module is started (listening) but not armed.
 inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg, EventBus& bus) {
   auto out = std::make_unique<FearPipeline>();
   const auto& pc = cfg.at("pipeline");
@@ -248,9 +256,12 @@ inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg
   const auto& fc = cfg.at("fusion");
   out->scenario_dir_ = cfg.at("scenarios.dir").get<std::string>();
 
-  kinematics::NaoModel model = kinematics::nao_model_default();
-  const auto mics = audio::MicArray::nao_default();
-  const int sample_rate = sc["sample_rate"].get<int>();
+  const audio::AudioSettings hearing = audio::audio_settings_from_json(cfg.at("audio"));
+  const kinematics::KinematicsSettings kin = kinematics::kinematics_settings_from_config(cfg);
+  const kinematics::NaoModel& model = kin.model;
+  const auto mics = hearing.mics;
+  const int sample_rate = hearing.watcher.sample_rate;
+  const std::string detector_model = cfg.at("detector.model").get<std::string>();
 
   SoundEmitter emitter;
   if (cfg.at("robot.kind").get<std::string>() == "naoqi") {
@@ -290,9 +301,27 @@ inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg
     out->robot_ = out->sim_;
     auto sim = out->sim_;
     emitter = [sim](const SoundEmission& e, std::uint64_t seed) {
+      // A scenario or trigger places its sound in the room (0° = where the robot faced at reset),
+      // the renderer places it relative to the head: after a trial the head stays turned, so the
+      // next sound is rendered from where it is in the room as seen from the head now. (Without
+      // this, a trigger at 30° after a turn to 40° was rendered 30° off the new gaze.)
+      const auto pose = sim->state().angles;
+      auto angle = [&](const char* joint) {
+        const auto it = pose.find(joint);
+        return it == pose.end() ? 0.0 : it->second;
+      };
+      constexpr double deg = M_PI / 180.0;
+      const Eigen::Vector3d room(std::cos(e.elevation_deg * deg) * std::cos(e.azimuth_deg * deg),
+                                 std::cos(e.elevation_deg * deg) * std::sin(e.azimuth_deg * deg),
+                                 std::sin(e.elevation_deg * deg));
+      // Head = body yaw, then head yaw (both about z), then head pitch (about y, positive down).
+      const Eigen::Matrix3d head_in_room = (Eigen::AngleAxisd(angle("BodyYaw") + angle("HeadYaw"), Eigen::Vector3d::UnitZ()) *
+                                            Eigen::AngleAxisd(angle("HeadPitch"), Eigen::Vector3d::UnitY()))
+                                               .toRotationMatrix();
+      const Eigen::Vector3d in_head = head_in_room.transpose() * room;
       robot::SoundPlacement p;
-      p.azimuth_deg = e.azimuth_deg;
-      p.elevation_deg = e.elevation_deg;
+      p.azimuth_deg = std::atan2(in_head.y(), in_head.x()) / deg;
+      p.elevation_deg = std::asin(std::clamp(in_head.z(), -1.0, 1.0)) / deg;
       p.distance_m = e.distance_m;
       p.rt60_s = e.rt60_s;
       p.seed = seed;
@@ -301,18 +330,20 @@ inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg
   }
 
   Collaborators c;
-  audio::WatcherConfig wc;
-  wc.sample_rate = sample_rate;
-  wc.sensitivity = pc["sensitivity"].get<double>();
-  c.hearing = std::make_unique<product::WatcherHearing>(wc, mics);
-  c.classifier = std::make_shared<product::Classifier>(sound::load_sound_classifier(pc["sound_model"].get<std::string>()));
-  c.detector = std::make_shared<product::ObjectDetector>(detector::load_detector(pc["detector"].get<std::string>()));
+  c.hearing = std::make_unique<product::WatcherHearing>(hearing.watcher, mics);
+  c.classifier = std::make_shared<product::Classifier>(sound::load_sound_classifier(cfg.at("sound.model").get<std::string>()));
+  c.detector = std::make_shared<product::ObjectDetector>(detector::load_detector(detector_model));
   out->sound_classes_ = c.classifier->class_names();
-  out->detector_objects_ = detector::reportable_objects(detector::load_detector_spec(pc["detector"].get<std::string>()));
-  c.motion = std::make_shared<product::Motion>(motion::MotionGenerator::load(pc["motion_models"].get<std::string>()));
+  out->detector_objects_ = detector::reportable_objects(detector::load_detector_spec(detector_model));
+  motion::SampleOptions sampling;
+  sampling.temperature = cfg.at("motion.temperature").get<double>();
+  sampling.max_seconds = cfg.at("motion.max_seconds").get<double>();
+  sampling.output_fps = cfg.at("motion.output_fps").get<double>();
+  c.motion = std::make_shared<product::Motion>(motion::MotionGenerator::load(cfg.at("motion.models_dir").get<std::string>()),
+                                               sampling);
   out->fear_classes_ = c.motion->fear_classes();
-  c.retarget = std::make_shared<product::Retarget>(model, pc["control_period_s"].get<double>(), 0.25);
-  c.turn_planner = std::make_shared<product::HeadTurn>(model);
+  c.retarget = std::make_shared<product::Retarget>(model, kin.retarget, kin.control_period_s, 0.25);
+  c.turn_planner = std::make_shared<product::HeadTurn>(model, kin.head_turn);
   c.scorer = std::make_shared<fusion::SourceScorer>(
       fusion::RelationTable::load(fc["relations"].get<std::string>()),
       fusion::ScorerParams{fc["min_score"].get<double>(), fc["min_confidence"].get<double>(), cfg.at("sound.unsure_threshold").get<double>(),
@@ -331,7 +362,7 @@ inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg
   fp.arms_timeout_s = pc["arms_timeout_s"].get<double>();
   fp.clip_timeout_s = pc["clip_timeout_s"].get<double>();
   fp.scenario_onset_timeout_s = pc["scenario_onset_timeout_s"].get<double>();
-  fp.merge_bearing_deg = pc["merge_bearing_deg"].get<double>();
+  fp.merge_bearing_deg = cfg.at("detector.merge_tolerance_deg").get<double>();
   fp.wait_arms_before_done = pc["wait_arms_before_done"].get<bool>();
   fp.joint_event_hz = pc["joint_event_hz"].get<double>();
   fp.audio_level_hz = pc["audio_level_hz"].get<double>();

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/config/config_error.hpp"
+#include "core/config/redacted.hpp"
 #include "server/api/api_context.hpp"
 #include "server/api/request_body.hpp"
 
@@ -13,11 +14,7 @@ namespace fs = std::filesystem;
 
 json ConfigState::redacted() const {
   std::lock_guard lock(mutex_);
-  json out = current_.root;
-  if (out.contains("server") && out["server"].contains("operator_token") &&
-      !out["server"]["operator_token"].get<std::string>().empty())
-    out["server"]["operator_token"] = "(set)";
-  return out;
+  return config::redacted(current_.root);
 }
 
 void ConfigState::set_listening(const std::string& bind, unsigned short port) {

@@ -17,7 +17,7 @@ FearTrialController::FearTrialController(const config::Config& cfg, pipeline::Ev
     : pipeline_(pipeline::build_fear_module(cfg, bus)),
       bus_(bus),
       live_fps_(cfg.at("video.live_fps").get<double>()),
-      sensitivity_(cfg.at("pipeline.sensitivity").get<double>()) {
+      sensitivity_(cfg.at("audio.sensitivity").get<double>()) {
   upload_limits_.max_seconds = cfg.at("server.max_upload_audio_s").get<double>();
 }
 

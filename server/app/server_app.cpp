@@ -42,7 +42,7 @@ ScenarioVocabulary scenario_vocabulary(const config::Config& cfg, const TrialCon
       if (v.sound_classes.empty()) v.sound_classes = table.sound_classes();
       if (v.objects.empty()) {
         try {
-          v.objects = detector::reportable_objects(detector::load_detector_spec(cfg.at("pipeline.detector").get<std::string>()));
+          v.objects = detector::reportable_objects(detector::load_detector_spec(cfg.at("detector.model").get<std::string>()));
         } catch (const std::exception& e) {
           spdlog::warn("scenario objects: cannot read the detector's class map ({}); using the relation table's objects", e.what());
           v.objects = table.objects();

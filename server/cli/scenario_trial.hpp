@@ -11,9 +11,11 @@
 
 namespace startle::cli {
 
+enum class OnAbort { Throw, Return };
+
 // Events go to `bus` (flushed before returning). Throws std::runtime_error when the trial does
-// not finish in time or is aborted.
+// not finish in time, or when it is aborted and on_abort is Throw.
 pipeline::TrialRecord run_scenario_trial(const config::Config& cfg, pipeline::EventBus& bus, const std::string& scenario,
-                                         std::uint64_t seed);
+                                         std::uint64_t seed, OnAbort on_abort = OnAbort::Throw);
 
 }  // namespace startle::cli

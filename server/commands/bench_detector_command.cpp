@@ -1,4 +1,4 @@
-// `startle bench detector [--model SIDECAR.json] [--json]`: median milliseconds per image of the
+// `startle bench detector [--model SIDECAR.json | --config F --set K=V] [--json]`: median milliseconds per image of the
 // whole detect() call (preprocess, forward, decode, NMS) after warm-up runs.
 #include <algorithm>
 #include <chrono>
@@ -9,9 +9,11 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "core/config/config_loader.hpp"
 #include "models/detector/opencv_detector.hpp"
 #include "core/util/logging.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/config_options.hpp"
 #include "server/cli/detector_options.hpp"
 #include "server/cli/json_output.hpp"
 
@@ -19,7 +21,8 @@ namespace {
 
 struct BenchOptions {
   startle::cli::DetectorModelOptions model;
-  std::string image;
+  std::string image, config;
+  std::vector<std::string> overrides;
   int runs = 20, warmup = 3;
   bool json = false;
 };
@@ -27,7 +30,9 @@ struct BenchOptions {
 int run_bench(const BenchOptions& o) {
   using namespace startle;
   setup_logging("info", "");  // logs to stderr: stdout ends with the result
-  const auto spec = cli::resolve_detector_options(o.model, detector::default_detector_sidecar());
+  // Without --model: the detector the product runs (detector.model of the config).
+  const auto cfg = config::load_config(o.config.empty() ? config::default_config_path() : std::filesystem::path(o.config), o.overrides);
+  const auto spec = cli::resolve_detector_options(o.model, cfg.at("detector.model").get<std::string>());
   cv::Mat image;
   std::string image_path = o.image;
   if (image_path.empty() && std::filesystem::exists("/usr/share/darknet/data/dog.jpg")) image_path = "/usr/share/darknet/data/dog.jpg";
@@ -68,7 +73,8 @@ const startle::cli::CommandRegistration registration{
      [](CLI::App& app) {
        auto o = std::make_shared<BenchOptions>();
        startle::cli::add_detector_model_options(
-           app, o->model, "detector sidecar .json (default models/detector/nanodet/nanodet.json) or bare model file", false);
+           app, o->model, "detector sidecar .json (default: detector.model of the config) or bare model file", false);
+       startle::cli::add_config_options(app, o->config, o->overrides);
        app.add_option("--image", o->image, "image to run on (default: darknet's dog.jpg)");
        app.add_option("--runs", o->runs, "timed runs (median reported)")->check(CLI::Range(1, 100000));
        app.add_option("--warmup", o->warmup, "untimed warm-up runs")->check(CLI::Range(0, 1000));

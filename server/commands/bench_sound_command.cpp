@@ -12,12 +12,14 @@
 #include "core/audio/audio_io.hpp"
 #include "models/sound/sound_classifier.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
 
 namespace {
 
 struct BenchSoundOptions {
-  std::string model, clip;
+  std::string model, clip, config;
+  std::vector<std::string> overrides;
   double seconds = 5.0;
   int repeats = 50;
   bool json = false;
@@ -25,7 +27,9 @@ struct BenchSoundOptions {
 
 int run(const BenchSoundOptions& o) {
   using namespace startle;
-  const auto model_file = o.model.empty() ? sound::default_sound_model_path() : std::filesystem::path(o.model);
+  // Without --model: the classifier the product runs (sound.model of the config).
+  const auto model_file = o.model.empty() ? std::filesystem::path(cli::load_command_config(o.config, o.overrides).at("sound.model").get<std::string>())
+                                          : std::filesystem::path(o.model);
   const auto model = sound::load_sound_classifier(model_file);
   audio::AudioClip clip;
   if (!o.clip.empty()) {
@@ -69,7 +73,8 @@ int run(const BenchSoundOptions& o) {
 
 startle::cli::CommandRegistration registration{{"bench", "sound", "Time the sound classifier on one clip", [](CLI::App& app) {
   auto o = std::make_shared<BenchSoundOptions>();
-  app.add_option("--model", o->model, "model file (default: the shipped model)");
+  app.add_option("--model", o->model, "model file (default: sound.model of the config)");
+  startle::cli::add_config_options(app, o->config, o->overrides);
   app.add_option("--clip", o->clip, "audio file to classify (default: a generated clip of --seconds)")->check(CLI::ExistingFile);
   app.add_option("--seconds", o->seconds, "length of the generated clip")->check(CLI::Range(0.01, 600.0));
   app.add_option("--repeats", o->repeats, "timed runs")->check(CLI::Range(1, 100000));

@@ -13,6 +13,7 @@
 #include "models/sound/sound_classifier.hpp"
 #include "models/sound/train/train_options_json.hpp"
 #include "server/cli/command_registry.hpp"
+#include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
 
 namespace {
@@ -21,8 +22,8 @@ using namespace startle::sound;
 
 struct EvalSoundOptions {
   std::vector<std::string> data;
-  std::string model, png;
-  std::vector<std::string> train_options;
+  std::string model, png, config;
+  std::vector<std::string> train_options, overrides;
   int folds = 0, epochs = startle::sound::train::TrainOptions{}.max_epochs, min_clips = 10, min_recordings = 5, jobs = 1;
   std::uint64_t seed = 1;
   bool json = false;
@@ -74,7 +75,9 @@ int run_folds(const EvalSoundOptions& o) {
 }
 
 int run_model(const EvalSoundOptions& o) {
-  const auto model_file = o.model.empty() ? default_sound_model_path() : std::filesystem::path(o.model);
+  // Without --model: the classifier the product runs (sound.model of the config).
+  const auto model_file = o.model.empty() ? std::filesystem::path(startle::cli::load_command_config(o.config, o.overrides).at("sound.model").get<std::string>())
+                                          : std::filesystem::path(o.model);
   const auto model = load_sound_classifier(model_file);
   const auto& classes = model->class_names();
   std::vector<eval::Prediction> predictions;
@@ -118,7 +121,8 @@ int run_model(const EvalSoundOptions& o) {
 startle::cli::CommandRegistration registration{{"eval", "sound", "Evaluate the sound classifier (or cross-validate its trainer)", [](CLI::App& app) {
   auto o = std::make_shared<EvalSoundOptions>();
   app.add_option("--data", o->data, "dataset folder (metadata.csv, ESC-50 or class folders); repeatable")->required()->check(CLI::ExistingDirectory);
-  app.add_option("--model", o->model, "model file (built-in archive or ONNX sidecar .json); default: the shipped model");
+  app.add_option("--model", o->model, "model file (built-in archive or ONNX sidecar .json); default: sound.model of the config");
+  startle::cli::add_config_options(app, o->config, o->overrides);
   app.add_option("--folds", o->folds, "k-fold cross-validation of the trainer instead of scoring a model")->check(CLI::Range(2, 100));
   app.add_option("--seed", o->seed, "random seed (folds and training)");
   app.add_option("--epochs", o->epochs, "maximum epochs per fold")->check(CLI::Range(1, 10000));

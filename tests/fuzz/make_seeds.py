@@ -138,7 +138,7 @@ def http_seeds():
     write(t, "survey_post", req("POST", "/api/sessions/s1/surveys", [AUTH, JSON],
                                 '{"answers": {"Q1": 3, "Q2": 4}, "trial_id": "trial-fuzz-1"}'))
     write(t, "config_get", req("GET", "/api/config"))
-    write(t, "config_put", req("PUT", "/api/config", [AUTH, JSON], '{"pipeline": {"sensitivity": 0.7}}'))
+    write(t, "config_put", req("PUT", "/api/config", [AUTH, JSON], '{"audio": {"sensitivity": 0.7}}'))
     write(t, "robot", req("GET", "/api/robot"))
     write(t, "control_arm", req("POST", "/api/control/arm", [AUTH]))
     write(t, "control_fear_class", req("PUT", "/api/control/fear_class", [AUTH, JSON],
@@ -212,7 +212,7 @@ def json_seeds():
     t = "json_body"
     write(t, "session", json.dumps({"participant": "p1", "condition": "expert", "notes": "", "metadata": {"a": [1, 2]},
                                     "activate": True}))
-    write(t, "config_patch", '{"server": {"public_read": false}, "pipeline": {"sensitivity": 0.5}}')
+    write(t, "config_patch", '{"server": {"public_read": false}, "audio": {"sensitivity": 0.5}}')
     write(t, "fear_class", '{"mode": "fixed", "class": "step_back"}')
     write(t, "numbers", '{"value": 1e308, "seed": 18446744073709551615, "azimuth_deg": -180.0, "n": -0, "f": 1.5e-320}')
     write(t, "unicode", '{"name": "\\u00e9\\ud83d\\ude00", "x": "\u00fc\u20ac"}')

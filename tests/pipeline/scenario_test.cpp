@@ -83,9 +83,9 @@ TEST(Scenarios, BadFilesGiveClearErrors) {
 // images and SimRobot gives its expected verdict.
 TEST(ScenariosEndToEnd, EveryScenarioGivesItsExpectedVerdict) {
   const auto cfg = config::load_config(config::default_config_path());
-  STARTLE_REQUIRE_PATH(cfg.at("pipeline.sound_model").get<std::string>());
-  STARTLE_REQUIRE_PATH(cfg.at("pipeline.motion_models").get<std::string>());
-  const std::filesystem::path sidecar = cfg.at("pipeline.detector").get<std::string>();
+  STARTLE_REQUIRE_PATH(cfg.at("sound.model").get<std::string>());
+  STARTLE_REQUIRE_PATH(cfg.at("motion.models_dir").get<std::string>());
+  const std::filesystem::path sidecar = cfg.at("detector.model").get<std::string>();
   STARTLE_REQUIRE_PATH(sidecar.parent_path() / "nanodet.onnx");  // made by scripts/setup.sh
   for (const auto& s : load_scenarios(scenario_dir())) {
     SCOPED_TRACE(s.name);
@@ -93,8 +93,13 @@ TEST(ScenariosEndToEnd, EveryScenarioGivesItsExpectedVerdict) {
     const auto r = test::run_startle({"run-trial", "--scenario", s.name, "--seed", "3", "--json"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = r.last_json();
-    for (const char* k : {"verdict", "sentence", "sound", "pairs", "timings_ms"}) EXPECT_TRUE(j.contains(k)) << k;
-    EXPECT_EQ(j.size(), 5u);
+    for (const char* k : {"verdict", "state", "sentence", "sound", "views", "motion", "pairs", "timings_ms"})
+      EXPECT_TRUE(j.contains(k)) << k;
+    EXPECT_EQ(j.size(), 8u);
+    EXPECT_EQ(j["state"], "done");
+    ASSERT_EQ(j["views"].size(), 3u);
+    // The default side views: 15° either side of the sound (kinematics.head_turn.capture_offset_deg).
+    EXPECT_NEAR(j["views"][2]["yaw_deg"].get<double>() - j["views"][1]["yaw_deg"].get<double>(), 30, 1e-6);
     EXPECT_EQ(j["verdict"], s.expected_verdict) << r.out;
     EXPECT_NEAR(j["sound"]["azimuth_deg"].get<double>(), s.azimuth_deg, 15.0);
     EXPECT_EQ(j["sound"]["classes"][0]["name"], s.sound_class) << "the default classifier must recognise the scenario's sound";

@@ -18,9 +18,9 @@ namespace startle::test {
 #define STARTLE_REQUIRE_FEAR_MODULE()                                                                      \
   do {                                                                                                     \
     const auto cfg_ = config::load_config(config::default_config_path());                                  \
-    STARTLE_REQUIRE_PATH(cfg_.at("pipeline.sound_model").get<std::string>());                              \
-    STARTLE_REQUIRE_PATH(cfg_.at("pipeline.motion_models").get<std::string>());                            \
-    STARTLE_REQUIRE_PATH(std::filesystem::path(cfg_.at("pipeline.detector").get<std::string>())            \
+    STARTLE_REQUIRE_PATH(cfg_.at("sound.model").get<std::string>());                              \
+    STARTLE_REQUIRE_PATH(cfg_.at("motion.models_dir").get<std::string>());                            \
+    STARTLE_REQUIRE_PATH(std::filesystem::path(cfg_.at("detector.model").get<std::string>())            \
                              .parent_path() / "nanodet.onnx");                                             \
     const auto doc_ = nlohmann::json::parse(std::ifstream(source_dir() / "config/scenarios/dog_bark.json")); \
     STARTLE_REQUIRE_PATH(doc_["sound"]["file"].get<std::string>());                                        \

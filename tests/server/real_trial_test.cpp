@@ -32,9 +32,9 @@ struct Site {
 #define REQUIRE_FEAR_MODULE()                                                                     \
   do {                                                                                            \
     const auto cfg = config::load_config(config::default_config_path());                          \
-    STARTLE_REQUIRE_PATH(cfg.at("pipeline.sound_model").get<std::string>());                      \
-    STARTLE_REQUIRE_PATH(cfg.at("pipeline.motion_models").get<std::string>());                    \
-    STARTLE_REQUIRE_PATH(std::filesystem::path(cfg.at("pipeline.detector").get<std::string>())    \
+    STARTLE_REQUIRE_PATH(cfg.at("sound.model").get<std::string>());                      \
+    STARTLE_REQUIRE_PATH(cfg.at("motion.models_dir").get<std::string>());                    \
+    STARTLE_REQUIRE_PATH(std::filesystem::path(cfg.at("detector.model").get<std::string>())    \
                              .parent_path() / "nanodet.onnx"); /* made by scripts/setup.sh */     \
     const auto doc = json::parse(std::ifstream(source_dir() / "config/scenarios/dog_bark.json")); \
     STARTLE_REQUIRE_PATH(doc["sound"]["file"].get<std::string>());                                \

@@ -1078,8 +1078,8 @@ TEST(Robustness, BadWebSocketFramesFailTheConnectionAndBadMessagesGetErrorReplie
 // Needs the fear module (models, the simulated robot): an upload is decoded only by it.
 TEST(Robustness, WavUploadsWithBadHeadersGet400AndStoreNoTrial) {
   const auto cfg = config::load_config(config::default_config_path());
-  STARTLE_REQUIRE_PATH(cfg.at("pipeline.sound_model").get<std::string>());
-  STARTLE_REQUIRE_PATH(cfg.at("pipeline.motion_models").get<std::string>());
+  STARTLE_REQUIRE_PATH(cfg.at("sound.model").get<std::string>());
+  STARTLE_REQUIRE_PATH(cfg.at("motion.models_dir").get<std::string>());
   Target t("robust-wav", true);
   HttpClient c(t.host(), t.port());
   if (c.get("/api/health").json().value("controller", false) != true) GTEST_SKIP() << "the fear module did not start here";

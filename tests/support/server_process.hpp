@@ -6,10 +6,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -38,15 +38,8 @@ class ServerProcess {
       ::_exit(127);
     }
     const auto deadline = std::chrono::steady_clock::now() + timeout;
-    const std::regex re(R"(listening on http://([0-9.]+):([0-9]+))");
     while (std::chrono::steady_clock::now() < deadline) {
-      std::smatch m;
-      const std::string text = stdout_text();
-      if (std::regex_search(text, m, re)) {
-        host_ = m[1];
-        port_ = static_cast<unsigned short>(std::stoi(m[2]));
-        return;
-      }
+      if (parse_listening_line(stdout_text())) return;
       int status = 0;
       if (::waitpid(pid_, &status, WNOHANG) == pid_) {
         pid_ = -1;
@@ -97,6 +90,22 @@ class ServerProcess {
   static int& counter() {
     static int c = 0;
     return c;
+  }
+  // Finds "listening on http://HOST:PORT" (a plain scan: <regex> costs this header's every
+  // includer a second of compile time under the sanitizers).
+  bool parse_listening_line(const std::string& text) {
+    const std::string marker = "listening on http://";
+    const auto at = text.find(marker);
+    if (at == std::string::npos) return false;
+    const auto host_begin = at + marker.size();
+    const auto colon = text.find(':', host_begin);
+    if (colon == std::string::npos) return false;
+    std::size_t port_end = colon + 1;
+    while (port_end < text.size() && std::isdigit(static_cast<unsigned char>(text[port_end]))) ++port_end;
+    if (port_end == colon + 1) return false;
+    host_ = text.substr(host_begin, colon - host_begin);
+    port_ = static_cast<unsigned short>(std::stoi(text.substr(colon + 1, port_end - colon - 1)));
+    return true;
   }
   static std::string slurp(const std::filesystem::path& p) {
     std::ifstream in(p);

@@ -13,9 +13,8 @@ TEST(DetectorConfig, DefaultsPointAtTheShippedSidecar) {
                                                 startle::test::source_dir() / "config" / "schema");
   const fs::path model = cfg.at("detector.model").get<std::string>();
   EXPECT_EQ(fs::weakly_canonical(model), fs::weakly_canonical(startle::test::source_dir() / "models/detector/nanodet/nanodet.json"));
-  EXPECT_DOUBLE_EQ(cfg.at("detector.capture_offset_deg").get<double>(), 15);
-  EXPECT_DOUBLE_EQ(cfg.at("detector.camera.hfov_deg").get<double>(), 60.9);
+  EXPECT_DOUBLE_EQ(cfg.at("detector.merge_tolerance_deg").get<double>(), 8);
   EXPECT_THROW(startle::config::load_config(startle::test::source_dir() / "config" / "default.json",
-                                            {"detector.capture_offset_deg=120"}, startle::test::source_dir() / "config" / "schema"),
+                                            {"detector.merge_tolerance_deg=120"}, startle::test::source_dir() / "config" / "schema"),
                startle::config::ConfigError);
 }
