@@ -14,6 +14,7 @@
 #include "core/audio/doa.hpp"
 #include "core/audio/mic_array_simulator.hpp"
 #include "core/config/config_loader.hpp"
+#include "core/util/percentile.hpp"
 #include "server/cli/command_registry.hpp"
 #include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
@@ -33,15 +34,6 @@ struct Options {
   std::string noise = "background";
   bool json = false;
 };
-
-double percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  if (v.empty()) return 0;
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
 
 int run(const Options& o) {
   using namespace startle;
@@ -95,15 +87,15 @@ int run(const Options& o) {
   }
   // The full error distribution, human-readable, before the result line.
   std::cout << "error distribution (deg):";
-  for (double q : {0.1, 0.25, 0.5, 0.75, 0.9, 0.95, 1.0}) std::cout << " p" << static_cast<int>(q * 100) << "=" << percentile(errors, q);
+  for (double q : {0.1, 0.25, 0.5, 0.75, 0.9, 0.95, 1.0}) std::cout << " p" << static_cast<int>(q * 100) << "=" << startle::interpolated_percentile(errors, q);
   std::cout << "\nhistogram:";
   const double edges[] = {0, 2, 5, 10, 15, 30, 60, 90, 180.1};
   for (std::size_t b = 0; b + 1 < std::size(edges); ++b)
     std::cout << " [" << edges[b] << "," << (edges[b + 1] > 180 ? 180 : edges[b + 1]) << "):"
               << std::count_if(errors.begin(), errors.end(), [&](double e) { return e >= edges[b] && e < edges[b + 1]; });
   std::cout << "\n";
-  nlohmann::json result = {{"median_error_deg", percentile(errors, 0.5)},
-                           {"p90_error_deg", percentile(errors, 0.9)},
+  nlohmann::json result = {{"median_error_deg", startle::interpolated_percentile(errors, 0.5)},
+                           {"p90_error_deg", startle::interpolated_percentile(errors, 0.9)},
                            {"front_back_confusion", static_cast<double>(confusions) / o.n},
                            {"n", o.n}};
   cli::print_result(result, o.json);

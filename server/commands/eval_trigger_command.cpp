@@ -21,6 +21,7 @@
 #include "core/audio/mic_array.hpp"
 #include "core/pipeline/product_pipeline.hpp"
 #include "core/util/logging.hpp"
+#include "core/util/percentile.hpp"
 #include "server/cli/command_registry.hpp"
 #include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
@@ -35,15 +36,6 @@ struct Options {
   std::uint64_t seed = 1;
   bool json = false;
 };
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
 
 int run(const Options& o) {
   using namespace startle;
@@ -124,8 +116,8 @@ int run(const Options& o) {
   fear.shutdown();
   bus.flush();
   bus.unsubscribe(subscription);
-  cli::print_result({{"median_error_deg", percentile(errors, 0.5)},
-                     {"p90_error_deg", percentile(errors, 0.9)},
+  cli::print_result({{"median_error_deg", startle::interpolated_percentile(errors, 0.5)},
+                     {"p90_error_deg", startle::interpolated_percentile(errors, 0.9)},
                      {"front_back_confusion", heard ? static_cast<double>(confusions) / heard : 0.0},
                      {"heard", heard},
                      {"n", o.n},
