@@ -23,7 +23,7 @@ foreach(area_dir ${STARTLE_TEST_AREAS})
   endif()
   set(target startle_test_${area})
   add_executable(${target} ${area_sources})
-  target_link_libraries(${target} PRIVATE startle_models startle_core GTest::gtest GTest::gtest_main)
+  target_link_libraries(${target} PRIVATE startle_product startle_models startle_core GTest::gtest GTest::gtest_main)
   if(area STREQUAL "server")
     # In-process server tests use the same HTTP/WebSocket/REST objects as the executable.
     target_link_libraries(${target} PRIVATE startle_server startle_test_support)

@@ -37,6 +37,7 @@ AudioSettings audio_settings_from_json(const nlohmann::json& s) {
   take(s, "sensitivity", w.sensitivity);
   take(s, "pre_roll_s", w.pre_roll_s);
   take(s, "post_onset_s", w.post_onset_s);
+  take(s, "early_clip_s", w.early_clip_s);
   take(s, "doa_early_window_s", w.doa_early_window_s);
   w.onset.sample_rate = w.sample_rate;
   if (s.contains("onset")) {
@@ -61,14 +62,16 @@ AudioSettings audio_settings_from_json(const nlohmann::json& s) {
   }
   if (s.contains("suppressor")) {
     const auto& p = s.at("suppressor");
-    take(p, "n_fft", a.suppressor.n_fft);
-    take(p, "oversubtraction", a.suppressor.oversubtraction);
-    take(p, "gain_floor", a.suppressor.gain_floor);
-    take(p, "smoothing", a.suppressor.smoothing);
+    take(p, "enabled", w.suppressor.enabled);
+    take(p, "n_fft", w.suppressor.n_fft);
+    take(p, "oversubtraction", w.suppressor.oversubtraction);
+    take(p, "gain_floor", w.suppressor.gain_floor);
+    take(p, "smoothing", w.suppressor.smoothing);
+    take(p, "power_smoothing", w.suppressor.power_smoothing);
+    take(p, "noise_rise_db_per_s", w.suppressor.noise_rise_db_per_s);
   }
   // Validate by constructing once (every constructor checks its own parameters).
   SoundWatcher check(w, a.mics);
-  NoiseSuppressor check_suppressor(w.sample_rate, a.suppressor);
   return a;
 }
 

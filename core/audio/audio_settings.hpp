@@ -12,7 +12,6 @@ namespace startle::audio {
 struct AudioSettings {
   MicArray mics = MicArray::nao_default();
   WatcherConfig watcher;
-  SuppressorConfig suppressor;
 };
 
 // `section` is the validated `audio` object (defaults filled by the schema); missing keys keep

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/util/angles.hpp"
+
 namespace startle::audio {
 
 MicArray MicArray::nao_default() {
@@ -33,10 +35,7 @@ Eigen::Vector3d direction_vector(double azimuth_deg, double elevation_deg) {
 }
 
 double wrap_azimuth_deg(double a) {
-  double w = std::fmod(a, 360.0);
-  if (w <= -180.0) w += 360.0;
-  if (w > 180.0) w -= 360.0;
-  return w;
+  return util::wrap_degrees(a);
 }
 
 double azimuth_error_deg(double a, double b) { return std::abs(wrap_azimuth_deg(a - b)); }

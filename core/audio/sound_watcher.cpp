@@ -41,9 +41,12 @@ SoundWatcher::SoundWatcher(const WatcherConfig& config, const MicArray& mics)
   if (!(config.doa_early_window_s >= 0.005 && config.doa_early_window_s <= config.post_onset_s))
     throw AudioError("watcher: doa_early_window_s must be in [5 ms, post_onset_s]");
   if (!(config.max_gap_s > 0)) throw AudioError("watcher: max_gap_s must be positive");
+  if (!(config.early_clip_s >= 0 && config.early_clip_s <= 30)) throw AudioError("watcher: early_clip_s must be in [0, 30]");
   const double back = std::max(config.pre_roll_s, doa_back_s(config));
   const double fwd = std::max({config.post_onset_s, config.doa.window_s, config.doa_early_window_s});
   capacity_ = static_cast<std::size_t>((back + fwd + 0.5) * config.sample_rate);
+  if (config.suppressor.enabled) suppressor_.emplace(config.sample_rate, 4, config.suppressor);
+  else check_suppressor_config(config.sample_rate, config.suppressor);
 }
 
 void SoundWatcher::set_sensitivity(double s) {
@@ -58,7 +61,9 @@ void SoundWatcher::reset() {
   for (auto& r : ring_) r.clear();
   ring_start_ = 0;
   total_ = 0;
+  received_ = 0;
   started_ = false;
+  if (suppressor_) suppressor_->reset();
   pending_.clear();
 }
 
@@ -100,13 +105,25 @@ std::vector<WatcherEvent> SoundWatcher::push(double block_start_time_s, const Au
   std::vector<WatcherEvent> events;
   if (block.frames() == 0) return events;
   if (started_) {
-    const double expected = time_of(total_);
+    const double expected = time_of(received_);
     if (std::abs(block_start_time_s - expected) > config_.max_gap_s) reset();  // dropped or reordered audio
   }
   if (!started_) {
     started_ = true;
     origin_time_s_ = block_start_time_s;
   }
+  received_ += block.frames();
+  if (suppressor_) {
+    // Sample k out is sample k in, only later: the stream's clock (time_of) is unchanged.
+    const AudioClip clean = suppressor_->push(block);
+    if (clean.frames() == 0) return events;
+    return process(clean);
+  }
+  return process(block);
+}
+
+std::vector<WatcherEvent> SoundWatcher::process(const AudioClip& block) {
+  std::vector<WatcherEvent> events;
   for (std::size_t m = 0; m < 4; ++m)
     for (float v : block.channels[m]) ring_[m].push_back(std::isfinite(v) ? v : 0.0f);
   // The detector sees the per-sample RMS over the mics, not the averaged signal: averaging
@@ -118,11 +135,16 @@ std::vector<WatcherEvent> SoundWatcher::push(double block_start_time_s, const Au
     mix[i] = static_cast<float>(std::sqrt(p / 4.0));
   }
   total_ += block.frames();
-  for (const Onset& o : detector_.push(mix)) pending_.push_back({o, false});
+  for (const Onset& o : detector_.push(mix)) {
+    Pending p;
+    p.onset = o;
+    pending_.push_back(p);
+  }
 
   const std::size_t early = early_frames(config_);
   const auto post = static_cast<std::size_t>(config_.post_onset_s * config_.sample_rate);
   const auto pre = static_cast<std::size_t>(config_.pre_roll_s * config_.sample_rate);
+  const auto early_clip = static_cast<std::size_t>(config_.early_clip_s * config_.sample_rate);
   const std::size_t doa_back = doa_back_frames(config_);
   const auto full_win = static_cast<std::size_t>(config_.doa.window_s * config_.sample_rate);
   for (auto& p : pending_) {
@@ -148,6 +170,21 @@ std::vector<WatcherEvent> SoundWatcher::push(double block_start_time_s, const Au
       }
       events.emplace_back(e);
       p.announced = true;
+      p.sound = e;
+    }
+    if (p.announced && !p.early_sent && early_clip > 0 && early_clip < post && total_ >= s0 + early_clip) {
+      // The early clip keeps the announced direction: the refined DOA comes with the full clip.
+      const std::size_t begin = std::max(s0 > pre ? s0 - pre : 0, ring_start_);
+      CapturedClip c;
+      c.t0_s = p.sound.t0_s;
+      c.clip_start_s = time_of(begin);
+      c.clip = extract(begin, s0 + early_clip);
+      c.azimuth_deg = p.sound.azimuth_deg;
+      c.elevation_deg = p.sound.elevation_deg;
+      c.confidence = p.sound.confidence;
+      c.early = true;
+      events.emplace_back(std::move(c));
+      p.early_sent = true;
     }
   }
   while (!pending_.empty() && pending_.front().announced && total_ >= pending_.front().onset.sample + post) {

@@ -12,6 +12,7 @@
 #include "core/audio/audio_clip.hpp"
 #include "core/audio/doa.hpp"
 #include "core/audio/mic_array.hpp"
+#include "core/audio/noise_suppressor.hpp"
 #include "core/audio/onset_detector.hpp"
 
 namespace startle::audio {
@@ -20,10 +21,14 @@ struct WatcherConfig {
   int sample_rate = 16000;
   double pre_roll_s = 1.0;           // clip starts this long before the onset
   double post_onset_s = 2.5;         // and ends this long after it (≥ 2 s)
+  // An early clip (pre-roll + this much after the onset) comes first, so the classifier can
+  // decide before the full clip has arrived; 0 (or ≥ post_onset_s): none.
+  double early_clip_s = 1.0;
   double doa_early_window_s = 0.015; // LoudSound localises on this much audio after the onset
   double sensitivity = 0.5;          // 0..1, applied onto `onset` (see apply_sensitivity)
   double max_gap_s = 0.05;           // larger timestamp jumps restart the stream
   OnsetConfig onset;                 // threshold/rise are overwritten by `sensitivity`
+  SuppressorConfig suppressor;       // enabled: onsets, DOA and clips see the suppressed stream
   DoaConfig doa;                     // window_s: the refined DOA of CapturedClip
 };
 
@@ -43,6 +48,7 @@ struct CapturedClip {
   double azimuth_deg = 0;
   double elevation_deg = 0;
   double confidence = 0;
+  bool early = false;  // the early clip (early_clip_s after the onset); the full one follows
 };
 
 using WatcherEvent = std::variant<LoudSound, CapturedClip>;
@@ -65,9 +71,12 @@ class SoundWatcher {
   struct Pending {
     Onset onset;
     bool announced = false;
+    bool early_sent = false;
+    LoudSound sound;  // as announced
   };
   double time_of(std::size_t sample) const { return origin_time_s_ + static_cast<double>(sample) / config_.sample_rate; }
   AudioClip extract(std::size_t begin, std::size_t end) const;  // absolute sample indices
+  std::vector<WatcherEvent> process(const AudioClip& block);   // continuous with what came before
   // Whether the plateau [onset.sample, onset.jump_sample) comes from another direction than
   // the sound after the jump (then it was background that the sound landed on).
   bool plateau_is_another_source(const Onset& onset) const;
@@ -80,7 +89,9 @@ class SoundWatcher {
   std::array<std::deque<float>, 4> ring_;
   std::size_t ring_start_ = 0;  // absolute index of ring_[*].front()
   std::size_t capacity_ = 0;
-  std::size_t total_ = 0;       // samples received since the (re)start
+  std::size_t total_ = 0;       // samples processed since the (re)start
+  std::size_t received_ = 0;    // samples received (ahead of total_ by what the suppressor holds)
+  std::optional<NoiseSuppressor> suppressor_;
   bool started_ = false;
   double origin_time_s_ = 0;
   std::deque<Pending> pending_;

@@ -83,13 +83,6 @@ ScoreResult SourceScorer::score(const std::vector<SoundHypothesis>& sounds,
   return result;
 }
 
-double normalised_angular_distance(double bearing_deg, double azimuth_deg, double scale_deg) {
-  if (!(scale_deg > 0) || !std::isfinite(bearing_deg) || !std::isfinite(azimuth_deg)) return 1.0;
-  double d = std::fmod(std::fabs(bearing_deg - azimuth_deg), 360.0);
-  if (d > 180.0) d = 360.0 - d;
-  return std::min(1.0, d / scale_deg);
-}
-
 json pie_slices(const std::vector<PairScore>& pairs, double others_share) {
   json slices = json::array();
   double others = 0;

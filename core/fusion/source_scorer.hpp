@@ -91,10 +91,6 @@ class SourceScorer {
   ScorerParams params_;
 };
 
-// Angular offset |bearing - azimuth| (wrapped to [0, 180]) divided by `scale_deg`, clamped to
-// [0, 1]: the "normalised distance" of Eq. 2 measured as an angle around the robot.
-double normalised_angular_distance(double bearing_deg, double azimuth_deg, double scale_deg);
-
 // Pie-chart slices: pairs whose share is below `others_share` are summed into one "others"
 // slice (label "others", listing what it holds), as in the paper's Fig. 10.
 nlohmann::json pie_slices(const std::vector<PairScore>& pairs, double others_share);

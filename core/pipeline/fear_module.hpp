@@ -4,6 +4,9 @@
 // plays a generated fear motion on the arms concurrently, captures three views, classifies the
 // clip and detects objects (while the robot still moves), scores Eq. 2 and says the verdict.
 // Every stage publishes a TrialEvent (payloads: core/pipeline/EVENTS.md).
+// The stages live in their own files and return typed results: admission (which sound starts a
+// trial), react (turn + arm motion), hear (clip + classification), look (views + detections),
+// decide (view merge + Eq. 2); FearModule sequences them and speaks the verdict.
 #pragma once
 #include <filesystem>
 #include <atomic>
@@ -20,8 +23,11 @@
 
 #include "core/audio/audio_level.hpp"
 #include "core/fusion/source_scorer.hpp"
+#include "core/pipeline/admission.hpp"
 #include "core/pipeline/event_bus.hpp"
 #include "core/pipeline/ports.hpp"
+#include "core/pipeline/trial_context.hpp"
+#include "core/pipeline/trial_publisher.hpp"
 #include "core/pipeline/trial_record.hpp"
 #include "core/robot/robot.hpp"
 
@@ -50,6 +56,9 @@ struct FearModuleParams {
   double turn_timeout_s = 5;
   double arms_timeout_s = 20;  // allowance after the planned arm motion should have ended
   double clip_timeout_s = 8;
+  // The early clip (the hearing's first second) decides the sound when its most likely class has
+  // at least this probability; otherwise the trial waits for the full clip (> 1: always waits).
+  double early_min_probability = 0.8;
   double scenario_onset_timeout_s = 3;   // a scenario's sound must be heard within this
   double distance_scale_deg = 45.45;     // Eq. 2 distance 1 at this offset from the sound
   double merge_bearing_deg = 8;          // same object seen in two views within this = one object
@@ -129,49 +138,39 @@ class FearModule {
   const FearModuleParams& params() const { return params_; }
 
  private:
-  struct Pending {
-    std::string id, scenario, source, expected;
-    std::uint64_t seed = 0;
-    std::optional<LoudSound> onset;        // known (manual trigger) or to be heard
-    std::optional<audio::AudioClip> clip;  // manual trigger: the clip itself
-    std::optional<double> true_azimuth_deg;
-    double expect_after_s = -1;            // scenario: the onset must come after this robot time
-  };
-  struct Trial;
-
   void on_audio(const robot::AudioBlock& block);
   void publish_levels(const robot::AudioBlock& block);
   void worker_loop();
-  void run_trial(Trial& trial);
+  void record_not_started(const Admitted& a);
+  void run_trial(TrialContext& trial);  // fear_module_trial.cpp: the stages in order
   void set_state(TrialState s, const std::string& trial_id);
-  void publish(const std::string& type, const std::string& trial_id, double t, nlohmann::json data = nlohmann::json::object(),
-               std::shared_ptr<const std::vector<std::uint8_t>> jpeg = nullptr);
   std::string next_id();
   std::string choose_fear_class(std::mt19937_64& rng, const std::string& sound_class) const;
-  void finish(Trial& trial, bool aborted);
+  void finish(TrialContext& trial);
+  void remember(const TrialRecord& rec);
 
   std::shared_ptr<robot::Robot> robot_;
   Collaborators c_;
   FearModuleParams params_;
   EventBus& bus_;
+  TrialPublisher publisher_;
   SoundEmitter emitter_;
+  TrialAdmission admission_;
 
-  mutable std::mutex mutex_;
+  mutable std::mutex mutex_;  // active_, finished_, last_, policy_
   std::condition_variable cv_;
   std::atomic<TrialState> state_{TrialState::Idle};
   std::atomic<bool> armed_{false};
   std::atomic<bool> running_{false};
   FearClassPolicy policy_;
-  std::optional<Pending> pending_;          // waiting to start (scenario waiting for its onset, or manual)
-  std::optional<Pending> queued_;           // sound during trial with "queue"
-  std::shared_ptr<Trial> active_;
+  std::shared_ptr<TrialContext> active_;
   std::map<std::string, TrialRecord> finished_;
   std::deque<std::string> finished_order_;
   std::optional<TrialRecord> last_;
   std::thread worker_;
   std::mutex hearing_mutex_;
   std::unique_ptr<audio::AudioLevelMeter> level_meter_;  // audio thread only
-  std::uint64_t counter_ = 0;
+  std::atomic<std::uint64_t> counter_{0};
   std::string run_tag_;
 };
 

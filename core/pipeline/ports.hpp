@@ -1,6 +1,6 @@
 // The collaborators FearModule drives, as small interfaces: hearing (onset + clip), sound
 // classifier, object detector, motion generator, retargeter and head-turn planner. The product
-// wires the real models (product_pipeline.hpp); tests pass small real implementations.
+// wires the real models (server/product/product_adapters.hpp); tests pass small real implementations.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -10,6 +10,7 @@
 
 #include "core/audio/audio_clip.hpp"
 #include "core/robot/robot.hpp"
+#include "core/vision/detection.hpp"
 
 namespace startle::pipeline {
 
@@ -26,6 +27,9 @@ struct HearingEvent {
   LoudSound onset;           // for both kinds: the onset the event belongs to
   double clip_start_s = 0;   // Clip: robot time of the clip's first frame (from the pre-roll)
   audio::AudioClip clip;     // Clip: the 4-channel capture around the onset
+  // Clip: an early, shorter capture (the first second after the onset), so the trial can decide
+  // before the full clip has arrived; the full clip follows.
+  bool early = false;
 };
 
 // Consumes the robot's audio blocks in order; returns what it found in this block.
@@ -44,12 +48,8 @@ class SoundClassifierPort {
   virtual std::vector<float> classify(const audio::AudioClip& clip) const = 0;
 };
 
-struct DetectedObject {
-  std::string label;   // the detector's class name
-  std::string object;  // mapped scene object (dog|window|human|door|television), "" if unmapped
-  float confidence = 0;
-  cv::Rect2f box;      // image pixels
-};
+// label (the detector's class), object (mapped scene object, "" if unmapped), confidence, box.
+using DetectedObject = vision::Detection;
 
 class ObjectDetectorPort {
  public:

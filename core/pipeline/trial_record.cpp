@@ -64,7 +64,7 @@ json TrialRecord::to_json() const {
                        {"confidence", onset.confidence}, {"level_dbfs", onset.level_dbfs}}},
             {"world_azimuth_deg", world_azimuth_deg},
             {"onset_head_yaw_deg", onset_head_yaw_rad * kDeg}, {"onset_body_yaw_deg", onset_body_yaw_rad * kDeg},
-            {"classes", classes}, {"fear_class", fear_class},
+            {"classes", classes}, {"early_decision", early_decision}, {"fear_class", fear_class},
             {"views", views_j}, {"observations", obs}, {"pairs", pairs_j},
             {"sentence", sentence}, {"timings_ms", timings.to_json()}};
   if (true_azimuth_deg) j["true_azimuth_deg"] = *true_azimuth_deg;

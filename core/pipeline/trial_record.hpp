@@ -20,7 +20,7 @@ struct ViewRecord {
   double view_azimuth_deg = 0;   // planned direction (trial frame)
   double head_yaw_rad = 0, head_pitch_rad = 0, body_yaw_rad = 0;  // measured when captured
   double t_s = 0;                // robot clock of the capture
-  double hfov_deg = 60.9;
+  double hfov_deg = 60.9, vfov_deg = 47.6;
   int width = 0, height = 0;
   std::shared_ptr<const std::vector<std::uint8_t>> jpeg;
   std::vector<DetectedObject> detections;
@@ -45,6 +45,7 @@ struct TrialRecord {
   double clip_start_s = 0;
   std::vector<std::string> class_names;
   std::vector<float> class_probabilities;
+  bool early_decision = false;      // the classes come from the early clip (the hearing's first second)
 
   std::string fear_class;
   std::optional<HumanMotion> human_motion;

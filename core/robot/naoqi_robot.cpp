@@ -1,8 +1,5 @@
 #include "core/robot/naoqi_robot.hpp"
 
-#include <boost/asio.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/websocket.hpp>
 #include <cmath>
 #include <cstring>
 #include <deque>
@@ -13,10 +10,6 @@
 #include "core/audio/audio_io.hpp"
 
 namespace startle::robot {
-namespace net = boost::asio;
-namespace beast = boost::beast;
-namespace websocket = beast::websocket;
-using tcp = net::ip::tcp;
 using nlohmann::json;
 
 namespace {
@@ -32,135 +25,17 @@ double rd_f64(const std::uint8_t* p) {
 }
 }  // namespace
 
-class Session : public std::enable_shared_from_this<Session> {
- public:
-  Session(tcp::socket socket, NaoqiRobot* owner, std::function<void(const std::string&)> on_text,
-          std::function<void(const std::uint8_t*, std::size_t)> on_binary, std::function<void(const std::string&)> on_close)
-      : ws_(std::move(socket)), on_text_(std::move(on_text)), on_binary_(std::move(on_binary)), on_close_(std::move(on_close)) {
-    (void)owner;
-  }
-  void start() {
-    ws_.read_message_max(16 * 1024 * 1024);
-    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
-    ws_.async_accept([self = shared_from_this()](beast::error_code ec) {
-      if (ec) return self->fail("handshake failed: " + ec.message());
-      self->read();
-    });
-  }
-  void send(std::string text) {
-    net::post(ws_.get_executor(), [self = shared_from_this(), t = std::move(text)]() mutable {
-      if (self->closed_) return;
-      self->queue_.push_back(std::move(t));
-      if (!self->writing_) self->write_next();
-    });
-  }
-  void close() {
-    net::post(ws_.get_executor(), [self = shared_from_this()] {
-      if (self->closed_) return;
-      beast::error_code ec;
-      beast::get_lowest_layer(self->ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
-      beast::get_lowest_layer(self->ws_).socket().close(ec);
-    });
-  }
-
- private:
-  void read() {
-    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      if (ec) return self->fail(ec == websocket::error::closed ? "bridge closed the connection" : "connection lost: " + ec.message());
-      const auto data = self->buffer_.cdata();
-      try {
-        if (self->ws_.got_text()) {
-          self->on_text_(beast::buffers_to_string(data));
-        } else {
-          self->on_binary_(static_cast<const std::uint8_t*>(data.data()), data.size());
-        }
-      } catch (const std::exception& e) {
-        spdlog::warn("naoqi bridge: bad message: {}", e.what());
-      }
-      self->buffer_.consume(self->buffer_.size());
-      self->read();
-    });
-  }
-  void write_next() {
-    writing_ = true;
-    ws_.text(true);
-    ws_.async_write(net::buffer(queue_.front()), [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      self->queue_.pop_front();
-      if (ec) return self->fail("write failed: " + ec.message());
-      if (self->queue_.empty()) self->writing_ = false;
-      else self->write_next();
-    });
-  }
-  void fail(const std::string& reason) {
-    if (closed_) return;
-    closed_ = true;
-    on_close_(reason);
-  }
-  websocket::stream<beast::tcp_stream> ws_;
-  beast::flat_buffer buffer_;
-  std::deque<std::string> queue_;
-  bool writing_ = false, closed_ = false;
-  std::function<void(const std::string&)> on_text_;
-  std::function<void(const std::uint8_t*, std::size_t)> on_binary_;
-  std::function<void(const std::string&)> on_close_;
-};
-
-struct NaoqiRobot::Impl {
-  net::io_context ioc;
-  tcp::acceptor acceptor{ioc};
-  std::thread thread;
-  std::mutex session_mutex;
-  std::shared_ptr<Session> session;
-};
-
-NaoqiRobot::NaoqiRobot(NaoqiParams params)
-    : params_(std::move(params)), impl_(std::make_unique<Impl>()), start_(std::chrono::steady_clock::now()) {
-  try {
-    const tcp::endpoint ep(net::ip::make_address(params_.bind), params_.port);
-    impl_->acceptor.open(ep.protocol());
-    impl_->acceptor.set_option(net::socket_base::reuse_address(true));
-    impl_->acceptor.bind(ep);
-    impl_->acceptor.listen();
-    port_ = impl_->acceptor.local_endpoint().port();
-  } catch (const std::exception& e) {
-    throw RobotError("naoqi bridge: cannot listen on " + params_.bind + ":" + std::to_string(params_.port) + ": " + e.what());
-  }
-  struct Acceptor {
-    NaoqiRobot* self;
-    void operator()() const {
-      self->impl_->acceptor.async_accept([s = self](beast::error_code ec, tcp::socket socket) {
-        if (ec) return;  // acceptor closed
-        auto session = std::make_shared<Session>(
-            std::move(socket), s, [s](const std::string& t) { s->on_text(t); },
-            [s](const std::uint8_t* d, std::size_t n) { s->on_binary(d, n); }, [s](const std::string& r) { s->on_disconnect(r); });
-        std::shared_ptr<Session> old;
-        {
-          std::lock_guard lock(s->impl_->session_mutex);
-          old = std::exchange(s->impl_->session, session);
-        }
-        if (old) old->close();  // a restarted bridge replaces a stale connection
-        session->start();
-        Acceptor{s}();
-      });
-    }
-  };
-  Acceptor{this}();
-  impl_->thread = std::thread([this] { impl_->ioc.run(); });
+NaoqiRobot::NaoqiRobot(NaoqiParams params, std::unique_ptr<BridgeLink> link)
+    : params_(std::move(params)), link_(std::move(link)), start_(std::chrono::steady_clock::now()) {
+  if (!link_) throw RobotError("naoqi bridge: no transport");
+  port_ = link_->port();
+  link_->start({[this](const std::string& t) { on_text(t); },
+                [this](const std::uint8_t* d, std::size_t n) { on_binary(d, n); },
+                [this](const std::string& r) { on_disconnect(r); }});
   spdlog::info("naoqi bridge: waiting for the bridge on ws://{}:{}/", params_.bind, port_);
 }
 
-NaoqiRobot::~NaoqiRobot() {
-  net::post(impl_->ioc, [this] {
-    beast::error_code ec;
-    impl_->acceptor.close(ec);
-  });
-  {
-    std::lock_guard lock(impl_->session_mutex);
-    if (impl_->session) impl_->session->close();
-  }
-  impl_->ioc.stop();
-  if (impl_->thread.joinable()) impl_->thread.join();
-}
+NaoqiRobot::~NaoqiRobot() { link_->stop(); }
 
 double NaoqiRobot::now_s() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
 
@@ -177,15 +52,10 @@ json NaoqiRobot::bridge_info() const {
 void NaoqiRobot::on_text(const std::string& text) {
   const json m = json::parse(text);
   const std::string type = m.at("type").get<std::string>();
-  std::shared_ptr<Session> session;
-  {
-    std::lock_guard lock(impl_->session_mutex);
-    session = impl_->session;
-  }
   std::lock_guard lock(mutex_);
   if (type == "hello") {
     if (m.value("protocol", 0) != 1) {
-      if (session) session->send(json{{"type", "error"}, {"message", "unsupported protocol; startle speaks 1"}}.dump());
+      link_->send_text(json{{"type", "error"}, {"message", "unsupported protocol; startle speaks 1"}}.dump());
       return;
     }
     hello_ = m;
@@ -194,7 +64,7 @@ void NaoqiRobot::on_text(const std::string& text) {
     connected_ = true;
     ++connections_;
     live_unsupported_ = false;  // a new bridge may well have them
-    if (session) session->send(json{{"type", "welcome"}, {"protocol", 1}}.dump());
+    link_->send_text(json{{"type", "welcome"}, {"protocol", 1}}.dump());
     spdlog::info("naoqi bridge connected: {}", m.dump());
     cv_.notify_all();
     return;
@@ -283,13 +153,8 @@ void NaoqiRobot::on_disconnect(const std::string& reason) {
 }
 
 NaoqiRobot::Reply NaoqiRobot::call(json command, double timeout_s) const {
-  std::shared_ptr<Session> session;
-  {
-    std::lock_guard lock(impl_->session_mutex);
-    session = impl_->session;
-  }
   std::unique_lock lock(mutex_);
-  if (!connected_ || !session) throw RobotError("bridge not connected" + (lost_reason_.empty() ? std::string() : " (" + lost_reason_ + ")"));
+  if (!connected_) throw RobotError("bridge not connected" + (lost_reason_.empty() ? std::string() : " (" + lost_reason_ + ")"));
   const std::int64_t id = next_id_++;
   command["id"] = id;
   waiting_[id] = std::nullopt;
@@ -302,7 +167,10 @@ NaoqiRobot::Reply NaoqiRobot::call(json command, double timeout_s) const {
     self->play_id_ = id;
     self->play_busy_ = true;
   }
-  session->send(command.dump());
+  if (!link_->send_text(command.dump())) {
+    waiting_.erase(id);
+    throw RobotError("bridge not connected (" + type + " not sent)");
+  }
   const bool got = cv_.wait_for(lock, std::chrono::duration<double>(timeout_s),
                                 [&] { return waiting_[id].has_value() || !connected_; });
   auto reply = std::move(waiting_[id]);

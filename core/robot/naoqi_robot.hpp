@@ -1,6 +1,7 @@
 // NaoqiRobot: startle's side of the NAOqi bridge (bridge/startle_bridge.py). startle listens on a
 // WebSocket port; the bridge, running next to NAOqi, connects, streams 4-channel audio and
-// camera images, and executes turn/motion/speech commands. Protocol: bridge/PROTOCOL.md.
+// camera images, and executes turn/motion/speech commands. Protocol: bridge/PROTOCOL.md. The
+// transport is a BridgeLink (the server's WebSocket code provides it: server/robot_link/).
 #pragma once
 #include <atomic>
 #include <condition_variable>
@@ -12,12 +13,13 @@
 #include <string>
 #include <thread>
 
+#include "core/robot/bridge_link.hpp"
 #include "core/robot/robot.hpp"
 
 namespace startle::robot {
 
 struct NaoqiParams {
-  std::string bind = "127.0.0.1";
+  std::string bind = "127.0.0.1";  // where the link listens (for messages; the link binds it)
   unsigned short port = 9560;      // 0: any free port (see NaoqiRobot::port())
   double command_timeout_s = 10;   // a command without a reply within this -> RobotError
   int sample_rate = 16000;         // audio is resampled to this for the pipeline
@@ -25,7 +27,8 @@ struct NaoqiParams {
 
 class NaoqiRobot : public Robot {
  public:
-  explicit NaoqiRobot(NaoqiParams params);  // starts listening; throws RobotError if it cannot
+  // Starts the link (listening for the bridge); throws RobotError without one.
+  NaoqiRobot(NaoqiParams params, std::unique_ptr<BridgeLink> link);
   ~NaoqiRobot() override;
 
   unsigned short port() const { return port_; }
@@ -52,7 +55,6 @@ class NaoqiRobot : public Robot {
   void stop() override;
 
  private:
-  struct Impl;
   struct Reply {
     nlohmann::json message;
     std::shared_ptr<std::vector<std::uint8_t>> binary;
@@ -65,7 +67,7 @@ class NaoqiRobot : public Robot {
   void on_disconnect(const std::string& reason);
 
   NaoqiParams params_;
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<BridgeLink> link_;
   unsigned short port_ = 0;
   std::chrono::steady_clock::time_point start_;
   std::atomic<bool> connected_{false};

@@ -7,14 +7,12 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "core/util/angles.hpp"
+
 namespace startle::robot {
 namespace {
 constexpr double kDeg = M_PI / 180.0;
-double wrap_deg(double a) {
-  a = std::fmod(a + 180.0, 360.0);
-  if (a < 0) a += 360.0;
-  return a - 180.0;
-}
+using util::wrap_degrees;
 }  // namespace
 
 SceneCamera::SceneCamera(SceneCameraSpec spec) : spec_(std::move(spec)) {
@@ -40,7 +38,7 @@ SceneCamera::SceneCamera(SceneCameraSpec spec) : spec_(std::move(spec)) {
 }
 
 double SceneCamera::column_of(double azimuth_deg, double view_azimuth_deg) const {
-  const double rel = wrap_deg(azimuth_deg - view_azimuth_deg);
+  const double rel = wrap_degrees(azimuth_deg - view_azimuth_deg);
   if (std::fabs(rel) >= 89.0) return rel > 0 ? -1e9 : 1e9;
   return spec_.camera.width / 2.0 - fx_ * std::tan(rel * kDeg);  // + azimuth (left) is smaller x
 }
@@ -63,7 +61,7 @@ cv::Mat SceneCamera::render(double view_azimuth_deg, double pitch_rad) const {
   for (const auto i : order) {
     const auto& o = spec_.objects[i];
     const cv::Mat& photo = photos_[i];
-    const double rel = wrap_deg(o.azimuth_deg - view_azimuth_deg);
+    const double rel = wrap_degrees(o.azimuth_deg - view_azimuth_deg);
     if (std::fabs(rel) > 80.0) continue;
     const double h = fy_ * o.height_m / o.distance_m;
     const double w = h * photo.cols / photo.rows;

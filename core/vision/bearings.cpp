@@ -4,7 +4,7 @@
 
 namespace startle::vision {
 
-std::vector<LocatedDetection> locate_detections(const std::vector<detector::Detection>& detections,
+std::vector<LocatedDetection> locate_detections(const std::vector<Detection>& detections,
                                                 const CameraModel& camera, double camera_azimuth_deg, int view) {
   std::vector<LocatedDetection> out;
   out.reserve(detections.size());
@@ -12,6 +12,7 @@ std::vector<LocatedDetection> locate_detections(const std::vector<detector::Dete
     LocatedDetection l;
     l.detection = d;
     l.view = view;
+    l.index = static_cast<int>(out.size());
     l.camera_azimuth_deg = camera_azimuth_deg;
     l.azimuth_deg = wrap_degrees(camera_azimuth_deg + camera.bearing_deg(d.box.x + d.box.width / 2.0));
     l.elevation_deg = camera.elevation_deg(d.box.y + d.box.height / 2.0);

@@ -4,20 +4,21 @@
 #include <vector>
 
 #include "core/vision/camera_model.hpp"
-#include "models/detector/detector.hpp"
+#include "core/vision/detection.hpp"
 
 namespace startle::vision {
 
 struct LocatedDetection {
-  detector::Detection detection;
+  Detection detection;
   int view = 0;                // index into the capture plan's views
+  int index = 0;               // position of the detection in its view's list
   double camera_azimuth_deg = 0;
   double azimuth_deg = 0;      // wrapped to (-180, 180]
   double elevation_deg = 0;    // of the box centre, relative to the optical axis
 };
 
 // `camera` must have the size of the image the detections came from.
-std::vector<LocatedDetection> locate_detections(const std::vector<detector::Detection>& detections,
+std::vector<LocatedDetection> locate_detections(const std::vector<Detection>& detections,
                                                 const CameraModel& camera, double camera_azimuth_deg, int view);
 
 }  // namespace startle::vision

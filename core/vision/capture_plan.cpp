@@ -3,14 +3,13 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/util/angles.hpp"
+
 namespace startle::vision {
 
 double wrap_degrees(double a) {
   if (!std::isfinite(a)) throw std::invalid_argument("angle is not finite");
-  double w = std::fmod(a, 360.0);
-  if (w <= -180.0) w += 360.0;
-  if (w > 180.0) w -= 360.0;
-  return w;
+  return util::wrap_degrees(a);
 }
 
 CapturePlan make_capture_plan(double sound_azimuth_deg, double offset_deg, double max_head_yaw_deg) {

@@ -8,15 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "core/vision/detection.hpp"
+
 namespace startle::detector {
 
-struct Detection {
-  std::string label;   // model class name
-  std::string object;  // mapped scene object: dog|window|human|door|television, "" if unmapped
-  float confidence = 0;
-  cv::Rect2f box;      // original-image pixels
-  int class_id = -1;   // index into the model's class names
-};
+// The core type (core/vision/detection.hpp): the pipeline and vision use it without models/.
+using Detection = vision::Detection;
 
 class Detector {
  public:

@@ -6,7 +6,7 @@
 #include "core/audio/audio_io.hpp"
 #include "core/config/config_error.hpp"
 #include "core/pipeline/live_camera.hpp"
-#include "core/pipeline/product_pipeline.hpp"
+#include "server/product/product_pipeline.hpp"
 #include "core/robot/robot.hpp"
 
 namespace startle::server {

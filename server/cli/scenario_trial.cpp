@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "core/pipeline/product_pipeline.hpp"
+#include "server/product/product_pipeline.hpp"
 
 namespace startle::cli {
 

@@ -77,7 +77,12 @@ int run(const Options& o) {
     r.snr_db = o.snr;
     r.seed = rng();
     if (!backgrounds.empty()) r.noise = &backgrounds[static_cast<std::size_t>(rng() % backgrounds.size())];
-    const AudioClip four = render_from_direction(seg, rate, settings.mics, r);
+    AudioClip four = render_from_direction(seg, rate, settings.mics, r);
+    if (settings.watcher.suppressor.enabled) {
+      // As the watcher hears it: through the stream's suppressor (sample k out is sample k in).
+      NoiseSuppressor suppressor(rate, 4, settings.watcher.suppressor);
+      four = suppressor.push(four);
+    }
     const DoaResult est = doa.estimate(four, pre);
     const double err = azimuth_error_deg(est.azimuth_deg, r.azimuth_deg);
     const double mirror = wrap_azimuth_deg(180.0 - r.azimuth_deg);
@@ -97,7 +102,8 @@ int run(const Options& o) {
   nlohmann::json result = {{"median_error_deg", startle::interpolated_percentile(errors, 0.5)},
                            {"p90_error_deg", startle::interpolated_percentile(errors, 0.9)},
                            {"front_back_confusion", static_cast<double>(confusions) / o.n},
-                           {"n", o.n}};
+                           {"n", o.n},
+                           {"suppressor", settings.watcher.suppressor.enabled}};
   cli::print_result(result, o.json);
   return 0;
 }

@@ -134,7 +134,8 @@ int run(Options o) {
   print_miss_causes(r, o.eval);
   if (!o.per_clip.empty()) write_per_clip(o.per_clip, r, tol);
   nlohmann::json result = {{"hit_rate", r.hit_rate(tol)}, {"onset_error_ms_median", quantile(err, 0.5)},
-                           {"false_alarms_per_10min", r.false_alarms_per_10min()}};
+                           {"false_alarms_per_10min", r.false_alarms_per_10min()},
+                           {"suppressor", settings.watcher.suppressor.enabled}};
   cli::print_result(result, o.json);
   return 0;
 }

@@ -19,7 +19,7 @@
 #include "core/audio/audio_io.hpp"
 #include "core/audio/clip_dataset.hpp"
 #include "core/audio/mic_array.hpp"
-#include "core/pipeline/product_pipeline.hpp"
+#include "server/product/product_pipeline.hpp"
 #include "core/util/logging.hpp"
 #include "core/util/percentile.hpp"
 #include "server/cli/command_registry.hpp"

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/config/config_loader.hpp"
-#include "core/pipeline/product_pipeline.hpp"
+#include "server/product/product_pipeline.hpp"
 #include "core/store/store.hpp"
 #include "core/store/trial_recorder.hpp"
 #include "core/util/logging.hpp"

@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "core/config/config_loader.hpp"
-#include "core/pipeline/product_pipeline.hpp"
+#include "server/product/product_pipeline.hpp"
 #include "core/util/logging.hpp"
 #include "server/cli/command_registry.hpp"
 #include "server/cli/config_options.hpp"

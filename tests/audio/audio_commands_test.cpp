@@ -41,14 +41,22 @@ TEST(AudioCommands, EvalDoaOnsetBenchProduceTheirKeys) {
   ASSERT_EQ(doa.exit_code, 0) << doa.err;
   const auto j = doa.last_json();
   for (const char* k : {"median_error_deg", "p90_error_deg", "front_back_confusion", "n"}) EXPECT_TRUE(j.contains(k)) << k;
-  EXPECT_EQ(j.size(), 4u);
+  EXPECT_EQ(j.size(), 5u);
   EXPECT_EQ(j["n"], 4);
+  EXPECT_EQ(j["suppressor"], false);
   EXPECT_LT(j["median_error_deg"].get<double>(), 20.0);
+  // With the watcher's noise suppressor on, the DOA runs on the suppressed stream, and still finds the sound.
+  auto doa_ns = startle::test::run_startle({"eval", "doa", "--data", data.string(), "--n", "4", "--rt60", "0.3", "--snr", "20",
+                                            "--noise", "fan", "--set", "audio.suppressor.enabled=true", "--json"});
+  ASSERT_EQ(doa_ns.exit_code, 0) << doa_ns.err;
+  EXPECT_EQ(doa_ns.last_json()["suppressor"], true);
+  EXPECT_LT(doa_ns.last_json()["median_error_deg"].get<double>(), 20.0);
 
   auto onset = startle::test::run_startle({"eval", "onset", "--data", data.string(), "--minutes", "0.05", "--json"});
   ASSERT_EQ(onset.exit_code, 0) << onset.err;
   const auto o = onset.last_json();
-  EXPECT_EQ(o.size(), 3u);
+  EXPECT_EQ(o.size(), 4u);
+  EXPECT_EQ(o["suppressor"], false);
   EXPECT_DOUBLE_EQ(o["hit_rate"].get<double>(), 1.0);  // two sharp synthetic onsets
   EXPECT_LT(std::abs(o["onset_error_ms_median"].get<double>()), 10.0);
   EXPECT_TRUE(o.contains("false_alarms_per_10min"));

@@ -7,7 +7,6 @@
 #include "core/audio/audio_settings.hpp"
 #include "core/audio/clip_dataset.hpp"
 #include "core/audio/mic_array_simulator.hpp"
-#include "core/audio/noise_suppressor.hpp"
 #include "core/audio/onset_detector.hpp"
 #include "core/audio/sound_watcher.hpp"
 #include "core/audio/watcher_replay.hpp"
@@ -198,6 +197,7 @@ TEST(SoundWatcher, LoudSoundThenCapturedClip) {
   const AudioClip four = render_from_direction(mono, 16000, mics, r);
   std::vector<LoudSound> loud;
   std::vector<CapturedClip> clips;
+  std::vector<std::size_t> clip_block_end;
   std::size_t loud_block_end = 0;
   const double t_start = 100.0;
   for (std::size_t s = 0; s < four.frames(); s += 160) {
@@ -206,7 +206,10 @@ TEST(SoundWatcher, LoudSoundThenCapturedClip) {
     for (const auto& ch : four.channels) block.channels.emplace_back(ch.begin() + static_cast<long>(s), ch.begin() + static_cast<long>(std::min(s + 160, four.frames())));
     for (auto& e : w.push(t_start + s / 16000.0, block)) {
       if (auto* l = std::get_if<LoudSound>(&e)) loud.push_back(*l), loud_block_end = s + 160;
-      if (auto* c = std::get_if<CapturedClip>(&e)) clips.push_back(std::move(*c));
+      if (auto* c = std::get_if<CapturedClip>(&e)) {
+        clips.push_back(std::move(*c));
+        clip_block_end.push_back(s + 160);
+      }
     }
   }
   ASSERT_EQ(loud.size(), 1u);
@@ -215,8 +218,22 @@ TEST(SoundWatcher, LoudSoundThenCapturedClip) {
   EXPECT_GT(loud[0].level_dbfs, -35);
   // Announced within 30 ms of the onset (data time, 10 ms blocks).
   EXPECT_LE(static_cast<double>(loud_block_end) - onset, 0.03 * 16000);
-  ASSERT_EQ(clips.size(), 1u);
-  const CapturedClip& c = clips[0];
+  // First the early clip (early_clip_s after the onset: the classifier can decide on it), as soon
+  // as its audio is in, with the announced direction; then the full clip.
+  ASSERT_EQ(clips.size(), 2u);
+  const CapturedClip& e = clips[0];
+  EXPECT_TRUE(e.early);
+  EXPECT_NEAR(e.t0_s, loud[0].t0_s, 1e-12);
+  EXPECT_NEAR(e.clip.duration_s(), cfg.pre_roll_s + cfg.early_clip_s, 1e-3);
+  EXPECT_NEAR(e.t0_s - e.clip_start_s, cfg.pre_roll_s, 1e-9);
+  EXPECT_EQ(e.azimuth_deg, loud[0].azimuth_deg);
+  EXPECT_LE(static_cast<double>(clip_block_end[0]) - onset, cfg.early_clip_s * 16000 + 160);
+  EXPECT_GE(static_cast<double>(clip_block_end[0]) - onset, cfg.early_clip_s * 16000);
+  const CapturedClip& c = clips[1];
+  EXPECT_FALSE(c.early);
+  EXPECT_GE(static_cast<double>(clip_block_end[1]) - onset, cfg.post_onset_s * 16000);
+  // The early clip is the full clip's beginning.
+  for (std::size_t i = 0; i < e.clip.frames(); i += 997) ASSERT_EQ(e.clip.channels[1][i], c.clip.channels[1][i]) << i;
   EXPECT_EQ(c.clip.channel_count(), 4u);
   EXPECT_NEAR(c.t0_s - c.clip_start_s, cfg.pre_roll_s, 1e-9);
   EXPECT_NEAR(c.clip.duration_s(), cfg.pre_roll_s + cfg.post_onset_s, 1e-3);
@@ -224,6 +241,22 @@ TEST(SoundWatcher, LoudSoundThenCapturedClip) {
   // The clip is the stream itself: its first sample is the stream sample at clip_start_s.
   const auto first = static_cast<std::size_t>(std::lround((c.clip_start_s - t_start) * 16000));
   EXPECT_EQ(c.clip.channels[2][0], four.channels[2][first]);
+
+  // early_clip_s = 0: the full clip only.
+  cfg.early_clip_s = 0;
+  SoundWatcher only_full(cfg, mics);
+  int n_clips = 0;
+  for (std::size_t s = 0; s < four.frames(); s += 1600) {
+    AudioClip block;
+    block.sample_rate = 16000;
+    for (const auto& ch : four.channels) block.channels.emplace_back(ch.begin() + static_cast<long>(s), ch.begin() + static_cast<long>(std::min(s + 1600, four.frames())));
+    for (auto& ev : only_full.push(t_start + s / 16000.0, block))
+      if (auto* cc = std::get_if<CapturedClip>(&ev)) {
+        EXPECT_FALSE(cc->early);
+        ++n_clips;
+      }
+  }
+  EXPECT_EQ(n_clips, 1);
 }
 
 namespace {
@@ -316,47 +349,6 @@ TEST(SoundWatcher, BadBlocksAndGaps) {
   WatcherConfig bad;
   bad.post_onset_s = 0;
   EXPECT_THROW(SoundWatcher(bad, MicArray::nao_default()), AudioError);
-}
-
-TEST(NoiseSuppressor, RemovesStationaryNoiseKeepsTone) {
-  const auto fan = generate_fan_noise(48000, 16000, 4);
-  std::vector<float> noise_only(fan.begin(), fan.begin() + 16000);
-  for (auto& v : noise_only) v *= 0.01f;
-  std::vector<float> mix(32000);
-  for (std::size_t i = 0; i < mix.size(); ++i)
-    mix[i] = 0.01f * fan[16000 + i] + 0.1f * static_cast<float>(std::sin(2 * std::numbers::pi * 1000 * i / 16000.0));
-  NoiseSuppressor ns(16000);
-  EXPECT_FALSE(ns.has_profile());
-  EXPECT_THROW(ns.suppress(mix), AudioError);
-  ns.learn(noise_only);
-  const auto out = ns.suppress(mix);
-  ASSERT_EQ(out.size(), mix.size());
-  // Tone level kept (project on the tone), residual noise strongly reduced.
-  double tone_in = 0, tone_out = 0, resid = 0, noise_in = 0;
-  for (std::size_t i = 1000; i < 31000; ++i) {
-    const double t = std::sin(2 * std::numbers::pi * 1000 * i / 16000.0);
-    tone_in += mix[i] * t;
-    tone_out += out[i] * t;
-  }
-  const double a = tone_out / tone_in;
-  for (std::size_t i = 1000; i < 31000; ++i) {
-    const double t = 0.1 * std::sin(2 * std::numbers::pi * 1000 * i / 16000.0);
-    resid += (out[i] - a * t) * (out[i] - a * t);
-    noise_in += (mix[i] - t) * (mix[i] - t);
-  }
-  EXPECT_NEAR(a, 1.0, 0.1);
-  EXPECT_LT(10 * std::log10(resid / noise_in), -8.0);
-  // Noise alone comes out ≥ 10 dB quieter.
-  const auto quiet = ns.suppress(std::vector<float>(noise_only.begin(), noise_only.begin() + 8000));
-  EXPECT_LT(rms_dbfs(quiet), rms_dbfs(std::vector<float>(noise_only.begin(), noise_only.begin() + 8000)) - 10);
-  EXPECT_THROW(ns.learn(std::vector<float>(100, 0.0f)), AudioError);
-  std::vector<float> bad(1000, 0.0f);
-  bad[3] = std::nanf("");
-  EXPECT_THROW(ns.suppress(bad), AudioError);
-  EXPECT_TRUE(ns.suppress({}).empty());
-  SuppressorConfig sc;
-  sc.n_fft = 7;
-  EXPECT_THROW(NoiseSuppressor(16000, sc), AudioError);
 }
 
 TEST(AudioSettings, FromJson) {

@@ -182,16 +182,6 @@ TEST(SourceScorer, BadInputIsClampedNotPropagated) {
   EXPECT_THROW(SourceScorer(RelationTable{}, ScorerParams{2.0, 0.0}), FusionError);
 }
 
-TEST(NormalisedDistance, WrapsAndClamps) {
-  EXPECT_DOUBLE_EQ(normalised_angular_distance(30, 30, 45), 0.0);
-  EXPECT_DOUBLE_EQ(normalised_angular_distance(40, 30, 40), 0.25);
-  EXPECT_DOUBLE_EQ(normalised_angular_distance(20, 30, 40), 0.25);
-  EXPECT_DOUBLE_EQ(normalised_angular_distance(175, -175, 40), 0.25);  // across +-180
-  EXPECT_DOUBLE_EQ(normalised_angular_distance(90, 0, 45), 1.0);
-  EXPECT_DOUBLE_EQ(normalised_angular_distance(0, 0, 0), 1.0);
-  EXPECT_DOUBLE_EQ(normalised_angular_distance(std::nan(""), 0, 45), 1.0);
-}
-
 TEST(PieSlices, SmallSharesBecomeOthers) {
   const auto r = scorer().score({{"dog_bark", 0.7}, {"glass_breaking", 0.2}, {"female_scream", 0.1}},
                                 {{"dog", 0.9, 0.1}, {"human", 0.8, 0.5}});

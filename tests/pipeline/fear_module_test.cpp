@@ -31,7 +31,7 @@ struct Rig {
 
   explicit Rig(std::vector<robot::SceneObjectSpec> objects, double hearing_azimuth, FearModuleParams params = {},
                std::function<std::shared_ptr<robot::Robot>(std::shared_ptr<robot::SimRobot>)> wrap = {},
-               bool speech_blocks = false) {
+               bool speech_blocks = false, std::shared_ptr<const SoundClassifierPort> classifier = nullptr) {
     robot::SimRobotParams rp;
     rp.speed = 2.0;
     rp.speech_blocks = speech_blocks;
@@ -43,8 +43,9 @@ struct Rig {
     auto h = std::make_unique<test::EnergyHearing>(hearing_azimuth);
     hearing = h.get();
     c.hearing = std::move(h);
-    c.classifier = std::make_shared<test::ToneClassifier>(std::vector<std::string>{"dog_bark", "female_scream"},
-                                                          std::vector<double>{500, 1500});
+    c.classifier = classifier ? classifier
+                              : std::make_shared<test::ToneClassifier>(std::vector<std::string>{"dog_bark", "female_scream"},
+                                                                       std::vector<double>{500, 1500});
     c.detector = std::make_shared<test::ColourDetector>();
     c.motion = std::make_shared<test::SweepMotion>();
     c.retarget = std::make_shared<test::LinearRetarget>();
@@ -227,6 +228,44 @@ TEST(FearModule, OperatorStopAbortsAndTheNextTrialWorks) {
   ASSERT_TRUE(rec2);
   ASSERT_EQ(rec2->state, "done") << rec2->abort_reason;
   EXPECT_EQ(rec2->verdict->label(), "dog");
+}
+
+namespace {
+// Stops the trial from inside classify(): the hearing then publishes the sound's class while the
+// abort path publishes its empty one, at the same moment.
+class StoppingClassifier : public test::ToneClassifier {
+ public:
+  StoppingClassifier() : ToneClassifier({"dog_bark", "female_scream"}, {500, 1500}) {}
+  std::vector<float> classify(const audio::AudioClip& clip) const override {
+    auto p = ToneClassifier::classify(clip);
+    if (FearModule* fm = fm_.load()) fm->stop();
+    return p;
+  }
+  std::atomic<FearModule*> fm_{nullptr};
+};
+}  // namespace
+
+// Per-sound fear classes make the arms wait for the sound's class, which the hearing and the abort
+// path both publish. Through a std::promise guarded by a plain bool this could set it twice and
+// terminate the server; now the trial ends as stopped, every time.
+TEST(FearModule, AStopWhileTheSoundIsClassifiedEndsTheTrialCleanly) {
+  const auto red = board("red", {30, 30, 220});
+  FearModuleParams params;
+  params.fear_class.mode = FearClassPolicy::Mode::PerSound;
+  params.fear_class.per_sound = {{"dog_bark", "cover"}};
+  auto classifier = std::make_shared<StoppingClassifier>();
+  Rig rig({object("dog", red, 30)}, 30, params, {}, false, classifier);
+  classifier->fm_ = rig.fm.get();
+  for (int round = 0; round < 4; ++round) {
+    rig.sim->reset_pose();
+    const auto id = rig.fm->start_scenario("stop-while-hearing", sound(500, 30), static_cast<std::uint64_t>(round));
+    const auto rec = rig.fm->wait_for(id, 30);
+    ASSERT_TRUE(rec) << "round " << round;
+    EXPECT_EQ(rec->state, "aborted");
+    EXPECT_EQ(rec->abort_reason, "operator stop");
+    EXPECT_TRUE(rec->fear_class.empty() || rec->fear_class == "cover") << rec->fear_class;
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the tone's clip and refractory time
+  }
 }
 
 namespace {

@@ -9,7 +9,7 @@
 #include "core/config/config_loader.hpp"
 #include "core/config/config_error.hpp"
 #include "core/fusion/relation_table.hpp"
-#include "core/pipeline/product_pipeline.hpp"
+#include "server/product/product_pipeline.hpp"
 #include "core/robot/scene_camera.hpp"
 #include "tests/support/run_command.hpp"
 #include "tests/support/test_env.hpp"
@@ -111,4 +111,29 @@ TEST(RunTrialCommand, RejectsUnknownScenario) {
   EXPECT_NE(r.exit_code, 0);
   const auto r2 = test::run_startle({"run-trial", "--json"});
   EXPECT_NE(r2.exit_code, 0);  // --scenario is required
+}
+
+// `bench trial` runs the product pipeline from the config, and with --baseline-set a second one
+// beside it: here the early clip against none. The early pipeline decides the dog's bark on its
+// first second; the baseline cannot decide before its full clip (audio.post_onset_s = 2.5 s) is in.
+TEST(BenchTrialCommand, ReportsVerdictTimeAndAccuracyAgainstABaselineConfig) {
+  const auto cfg = config::load_config(config::default_config_path());
+  STARTLE_REQUIRE_PATH(cfg.at("sound.model").get<std::string>());
+  STARTLE_REQUIRE_PATH(cfg.at("motion.models_dir").get<std::string>());
+  const std::filesystem::path sidecar = cfg.at("detector.model").get<std::string>();
+  STARTLE_REQUIRE_PATH(sidecar.parent_path() / "nanodet.onnx");
+  const auto r = test::run_startle({"bench", "trial", "--n", "1", "--scenario", "dog_bark", "--baseline-set",
+                                    "audio.early_clip_s=0", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = r.last_json();
+  for (const char* k : {"onset_to_first_command_ms", "onset_to_verdict_ms", "verdict_accuracy", "early_decision_share",
+                        "baseline", "onset_to_verdict_ratio"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["completed"], 1);
+  EXPECT_EQ(j["verdict_accuracy"], 1.0);
+  EXPECT_EQ(j["early_decision_share"], 1.0);
+  EXPECT_LT(j["onset_to_verdict_ms"].get<double>(), 2500.0);
+  EXPECT_EQ(j["baseline"]["early_decision_share"], 0.0);
+  EXPECT_EQ(j["baseline"]["verdict_accuracy"], 1.0);
+  EXPECT_GE(j["baseline"]["onset_to_verdict_ms"].get<double>(), 2500.0);
 }

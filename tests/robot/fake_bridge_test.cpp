@@ -3,13 +3,18 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/pipeline/live_camera.hpp"
 #include "core/robot/naoqi_robot.hpp"
+#include "server/robot_link/ws_bridge_link.hpp"
 #include "tests/pipeline/small_collaborators.hpp"
 #include "tests/support/test_env.hpp"
 
@@ -55,7 +60,7 @@ struct NaoRig {
     robot::NaoqiParams p;
     p.port = 0;
     p.command_timeout_s = 5;
-    nao = std::make_shared<robot::NaoqiRobot>(p);
+    nao = std::make_shared<robot::NaoqiRobot>(p, std::make_unique<server::WsBridgeLink>(p.bind, p.port));
     Collaborators c;
     c.hearing = std::make_unique<test::EnergyHearing>(30, 0.4);
     c.classifier = std::make_shared<test::ToneClassifier>(std::vector<std::string>{"dog_bark", "female_scream"},
@@ -148,7 +153,7 @@ TEST(FakeBridge, LiveViewIsTheBridgesCurrentImageAndPoseAtTheLiveRate) {
   robot::NaoqiParams p;
   p.port = 0;
   p.command_timeout_s = 5;
-  auto nao = std::make_shared<robot::NaoqiRobot>(p);
+  auto nao = std::make_shared<robot::NaoqiRobot>(p, std::make_unique<server::WsBridgeLink>(p.bind, p.port));
   EXPECT_FALSE(nao->live_view()) << "no bridge connected yet";
   BridgeProcess bridge(nao->port(), red_jpeg());
   ASSERT_TRUE(bridge.started());
@@ -177,4 +182,29 @@ TEST(FakeBridge, LiveViewIsTheBridgesCurrentImageAndPoseAtTheLiveRate) {
   bus.flush();
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_GE(frames / secs, 10.0) << frames << " live frames from the bridge in " << secs << " s";
+}
+
+// The bridge port is the server's HTTP/WebSocket listener: a plain HTTP request gets a JSON
+// answer naming the endpoint (not a hang or a dropped socket), and a bridge with a protocol
+// startle does not speak is told so and never counts as connected.
+TEST(FakeBridge, TheBridgePortAnswersHttpAndRefusesAnotherProtocol) {
+  robot::NaoqiParams p;
+  p.port = 0;
+  auto nao = std::make_shared<robot::NaoqiRobot>(p, std::make_unique<server::WsBridgeLink>(p.bind, p.port));
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(nao->port());
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  const std::string request = "GET /status HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  ASSERT_EQ(::send(fd, request.data(), request.size(), 0), static_cast<ssize_t>(request.size()));
+  std::string reply;
+  char buf[4096];
+  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) reply.append(buf, static_cast<std::size_t>(n));
+  ::close(fd);
+  EXPECT_EQ(reply.rfind("HTTP/1.1 404", 0), 0u) << reply;
+  EXPECT_NE(reply.find("NAOqi bridge endpoint"), std::string::npos) << reply;
+  EXPECT_FALSE(nao->connected());
 }

@@ -11,7 +11,7 @@
 #include "core/vision/view_merge.hpp"
 
 using namespace startle::vision;
-using startle::detector::Detection;
+
 
 namespace {
 Detection det(const std::string& object, float confidence, float x, float w = 40) {
@@ -82,6 +82,10 @@ TEST(AngularDistance, NormalisedOverTheCoveredSpan) {
   // Across the +-180 seam the short way round counts.
   EXPECT_NEAR(normalised_angular_distance(-175, 175, 20), 0.5, 1e-12);
   EXPECT_DOUBLE_EQ(angular_difference_deg(10, 350), 20);
+  EXPECT_DOUBLE_EQ(normalised_angular_distance(40, 30, 40), 0.25);
+  EXPECT_DOUBLE_EQ(normalised_angular_distance(20, 30, 40), 0.25);
+  EXPECT_DOUBLE_EQ(normalised_angular_distance(175, -175, 40), 0.25);
+  EXPECT_THROW(normalised_angular_distance(0, 0, 0), std::invalid_argument);
   // Anything a view can see lies within the span: both image edges of the outer views give <= 1.
   for (std::size_t v = 0; v < 3; ++v)
     for (double x : {0.0, 640.0}) {

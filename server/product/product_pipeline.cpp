@@ -1,183 +1,11 @@
-// The product's fear module: the real collaborators (SoundWatcher, the shipped sound
-// classifier, detector and motion networks, the NAO retargeter and head-turn planner) wired to
-// the configured robot, built from a validated config. Header-only on purpose: it ties models/
-// into core/pipeline, and models/ links after core/ (the executable and tests include this).
-#pragma once
-#include <Eigen/Geometry>
-#include <algorithm>
-#include <cmath>
-#include <map>
-#include <memory>
-#include <random>
-#include <stdexcept>
-#include <string>
-#include <vector>
+#include "server/product/product_pipeline.hpp"
 
-#include "core/audio/audio_error.hpp"
-#include "core/audio/audio_io.hpp"
-#include "core/audio/audio_settings.hpp"
-#include "core/audio/mic_array.hpp"
-#include "core/audio/mic_array_simulator.hpp"
-#include "core/audio/sound_watcher.hpp"
-#include "core/config/config_loader.hpp"
-#include "core/kinematics/arm_retargeter.hpp"
-#include "core/kinematics/head_turn.hpp"
-#include "core/kinematics/kinematics_config.hpp"
-#include "core/kinematics/nao_model.hpp"
-#include "core/pipeline/fear_module.hpp"
-#include "core/pipeline/scenario.hpp"
-#include "core/robot/naoqi_robot.hpp"
-#include "core/robot/sim_robot.hpp"
-#include "models/detector/detector.hpp"
-#include "models/detector/detector_spec.hpp"
-#include "models/motion/motion_generator.hpp"
-#include "models/sound/sound_classifier.hpp"
+#include "server/product/product_adapters.hpp"
+#include "server/robot_link/ws_bridge_link.hpp"
 
 namespace startle::pipeline {
 
-namespace product {
-
-class WatcherHearing : public Hearing {
- public:
-  WatcherHearing(const audio::WatcherConfig& c, const audio::MicArray& m) : watcher_(c, m) {}
-  std::vector<HearingEvent> push(double t, const audio::AudioClip& block) override {
-    std::vector<HearingEvent> out;
-    for (auto& ev : watcher_.push(t, block)) {
-      HearingEvent h;
-      if (auto* ls = std::get_if<audio::LoudSound>(&ev)) {
-        h.kind = HearingEvent::Kind::LoudSound;
-        h.onset = {ls->t0_s, ls->azimuth_deg, ls->elevation_deg, ls->confidence, ls->level_dbfs};
-      } else {
-        auto& cc = std::get<audio::CapturedClip>(ev);
-        h.kind = HearingEvent::Kind::Clip;
-        h.onset.t0_s = cc.t0_s;
-        h.onset.azimuth_deg = cc.azimuth_deg;
-        h.onset.elevation_deg = cc.elevation_deg;
-        h.onset.confidence = cc.confidence;
-        h.clip_start_s = cc.clip_start_s;
-        h.clip = std::move(cc.clip);
-      }
-      out.push_back(std::move(h));
-    }
-    return out;
-  }
-  void set_sensitivity(double s) override { watcher_.set_sensitivity(s); }
-
- private:
-  audio::SoundWatcher watcher_;
-};
-
-class Classifier : public SoundClassifierPort {
- public:
-  explicit Classifier(std::unique_ptr<sound::SoundClassifier> c) : c_(std::move(c)) {}
-  const std::vector<std::string>& class_names() const override { return c_->class_names(); }
-  std::vector<float> classify(const audio::AudioClip& clip) const override { return c_->classify(clip); }
-
- private:
-  std::unique_ptr<sound::SoundClassifier> c_;
-};
-
-class ObjectDetector : public ObjectDetectorPort {
- public:
-  explicit ObjectDetector(std::unique_ptr<detector::Detector> d) : d_(std::move(d)) {}
-  std::vector<DetectedObject> detect(const cv::Mat& bgr) const override {
-    std::vector<DetectedObject> out;
-    for (const auto& d : d_->detect(bgr)) out.push_back({d.label, d.object, d.confidence, d.box});
-    return out;
-  }
-
- private:
-  std::unique_ptr<detector::Detector> d_;
-};
-
-class Motion : public MotionPort {
- public:
-  Motion(motion::MotionGenerator g, motion::SampleOptions options) : g_(std::move(g)), options_(options) {}
-  std::vector<std::string> fear_classes() const override { return g_.fear_classes(); }
-  HumanMotion sample(const std::string& fear_class, std::uint64_t seed) const override {
-    const auto s = g_.sample(fear_class, seed, options_);
-    HumanMotion m;
-    m.fear_class = s.fear_class;
-    m.seed = s.seed;
-    m.fps = s.fps;
-    for (const auto& f : s.frames) {
-      HumanArmPoints p{};
-      const Eigen::Vector3d* pts[6] = {&f.l_shoulder, &f.l_elbow, &f.l_wrist, &f.r_shoulder, &f.r_elbow, &f.r_wrist};
-      for (int i = 0; i < 6; ++i)
-        for (int k = 0; k < 3; ++k) p[static_cast<std::size_t>(3 * i + k)] = (*pts[i])[k];
-      m.frames.push_back(p);
-    }
-    return m;
-  }
-
- private:
-  motion::MotionGenerator g_;
-  motion::SampleOptions options_;
-};
-
-class Retarget : public RetargetPort {
- public:
-  Retarget(kinematics::NaoModel model, kinematics::RetargetParams params, double control_period_s, double lead_in_s)
-      : model_(std::move(model)), r_(model_, params), period_(control_period_s), lead_in_(lead_in_s) {}
-  robot::JointTrajectory retarget(const HumanMotion& m) const override {
-    std::vector<kinematics::HumanArmFrame> frames;
-    for (const auto& p : m.frames) {
-      auto v = [&](int i) { return Eigen::Vector3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]); };
-      frames.push_back({v(0), v(1), v(2), v(3), v(4), v(5)});
-    }
-    const auto tt = r_.retarget(frames, m.fps, period_);
-    robot::JointTrajectory t;
-    t.joint_names = tt.joint_names;
-    t.angles = tt.angles;
-    for (double s : tt.times_s) t.times_s.push_back(s - tt.times_s.front() + lead_in_);
-    return t;
-  }
-
- private:
-  kinematics::NaoModel model_;
-  kinematics::ArmRetargeter r_;
-  double period_, lead_in_;
-};
-
-class HeadTurn : public TurnPlannerPort {
- public:
-  HeadTurn(kinematics::NaoModel model, kinematics::HeadTurnParams params) : model_(std::move(model)), params_(params) {}
-  TurnPlan plan(double azimuth_deg) const override {
-    const auto h = kinematics::plan_head_turn(model_, azimuth_deg, params_);
-    TurnPlan p;
-    p.target = {h.head_yaw_rad, h.head_pitch_rad, h.body_turn_rad};
-    for (std::size_t i = 0; i < 3; ++i) {
-      p.view_azimuths_deg[i] = h.capture_azimuths_deg[i];
-      p.views[i] = {h.capture_head_yaws_rad[i], h.capture_head_pitches_rad[i], h.body_turn_rad};
-    }
-    return p;
-  }
-
- private:
-  kinematics::NaoModel model_;
-  kinematics::HeadTurnParams params_;
-};
-
-}  // namespace product
-
-
-// The running product: robot + FearModule + scenario library.
-class FearPipeline {
- public:
-  FearModule& fear() { return *fear_; }
-  robot::Robot& robot() { return *robot_; }
-  std::shared_ptr<robot::SimRobot> sim() const { return sim_; }  // null on NAO
-  std::shared_ptr<robot::NaoqiRobot> naoqi() const { return naoqi_; }  // null in simulation
-  const std::filesystem::path& scenario_dir() const { return scenario_dir_; }
-  std::vector<Scenario> scenarios() const { return load_scenarios(scenario_dir_); }
-
-  const std::vector<std::string>& fear_classes() const { return fear_classes_; }
-  const std::vector<std::string>& sound_classes() const { return sound_classes_; }
-  // The scene objects the detector can report: its class map's targets for the model's classes.
-  const std::vector<std::string>& detector_objects() const { return detector_objects_; }
-
-  // Puts the scenario's photos and room around the simulated robot and resets its pose.
-  void set_scene(const Scenario& s) {
+void FearPipeline::set_scene(const Scenario& s) {
     if (!sim_) throw std::logic_error("scenarios need the simulated robot (robot.kind = sim)");
     robot::SceneCameraSpec scene = scene_base_;
     scene.objects = s.objects;
@@ -186,8 +14,7 @@ class FearPipeline {
     sim_->reset_pose();
   }
 
-  // Sets the simulated scene and room, plays the scenario's sound; returns the trial id.
-  std::string start_scenario(const Scenario& s, std::uint64_t seed) {
+std::string FearPipeline::start_scenario(const Scenario& s, std::uint64_t seed) {
     set_scene(s);
     const auto clip = audio::read_audio_resampled(s.sound_file, sim_->params().sample_rate, true);
     SoundEmission e;
@@ -204,11 +31,8 @@ class FearPipeline {
     return fear_->start_scenario(s.name, e, seed, s.expected_verdict);
   }
 
-  // An operator trigger: the clip (any rate and channel count; cut to max_seconds) from that
-  // direction — played into the simulated room (in `scene`'s photos and room when given), or on
-  // NAO straight into a trial with that onset. Returns the trial id.
-  std::string trigger(const audio::AudioClip& clip, double azimuth_deg, double elevation_deg, const Scenario* scene,
-                      std::uint64_t seed, double max_seconds = 4) {
+std::string FearPipeline::trigger(const audio::AudioClip& clip, double azimuth_deg, double elevation_deg,
+                                  const Scenario* scene, std::uint64_t seed, double max_seconds) {
     audio::check_clip(clip, "trigger sound");
     if (clip.frames() == 0) throw audio::AudioError("trigger sound: the clip is empty");
     if (!sim_) return fear_->trigger(clip, azimuth_deg, seed);
@@ -230,26 +54,12 @@ class FearPipeline {
     }
     return fear_->start_scenario("", e, seed);  // a trigger (the scene is only the backdrop)
   }
-  std::string start_scenario(const std::string& name, std::uint64_t seed) {
+
+std::string FearPipeline::start_scenario(const std::string& name, std::uint64_t seed) {
     return start_scenario(find_scenario(scenario_dir_, name), seed);
   }
 
- private:
-  friend std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg, EventBus& bus);
-  std::shared_ptr<robot::Robot> robot_;
-  std::shared_ptr<robot::SimRobot> sim_;
-  std::shared_ptr<robot::NaoqiRobot> naoqi_;
-  std::unique_ptr<FearModule> fear_;
-  robot::SceneCameraSpec scene_base_;
-  std::filesystem::path scenario_dir_;
-  std::vector<std::string> fear_classes_, sound_classes_, detector_objects_;
-};
-
-// Builds robot + models + FearModule from a validated config. Every section the trial depends on
-// is read here, and only here: audio (watcher, microphones, sample rate), kinematics (NAO model,
-// retargeting, head turn and views), detector, sound, motion, fusion, pipeline, robot, sim and
-// scenarios. The module is started (listening) but not armed.
-inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg, EventBus& bus) {
+std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg, EventBus& bus) {
   auto out = std::make_unique<FearPipeline>();
   const auto& pc = cfg.at("pipeline");
   const auto& sc = cfg.at("sim");
@@ -271,7 +81,7 @@ inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg
     np.port = static_cast<unsigned short>(n["port"].get<int>());
     np.command_timeout_s = n["command_timeout_s"].get<double>();
     np.sample_rate = sample_rate;
-    out->naoqi_ = std::make_shared<robot::NaoqiRobot>(np);
+    out->naoqi_ = std::make_shared<robot::NaoqiRobot>(np, std::make_unique<server::WsBridgeLink>(np.bind, np.port));
     out->robot_ = out->naoqi_;
   } else {
     robot::SimRobotParams rp;
@@ -361,6 +171,7 @@ inline std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg
   fp.turn_timeout_s = pc["turn_timeout_s"].get<double>();
   fp.arms_timeout_s = pc["arms_timeout_s"].get<double>();
   fp.clip_timeout_s = pc["clip_timeout_s"].get<double>();
+  fp.early_min_probability = cfg.at("sound.early_min_probability").get<double>();
   fp.scenario_onset_timeout_s = pc["scenario_onset_timeout_s"].get<double>();
   fp.merge_bearing_deg = cfg.at("detector.merge_tolerance_deg").get<double>();
   fp.wait_arms_before_done = pc["wait_arms_before_done"].get<bool>();
