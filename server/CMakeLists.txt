@@ -7,8 +7,8 @@ target_compile_definitions(startle_net PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW)
 startle_precompile(startle_net <boost/asio.hpp> <boost/beast/core.hpp> <boost/beast/http.hpp> <boost/beast/websocket.hpp>)
 
 # The composition root (server/product/): the real models behind core's ports and the builder
-# every command shares. A static library so tests of any area can build the product pipeline.
-file(GLOB STARTLE_PRODUCT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/product/*.cpp)
+# every command shares; and server/events/, where trial events become JSON. A static library so tests of any area can build the product pipeline.
+file(GLOB STARTLE_PRODUCT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/product/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/events/*.cpp)
 add_library(startle_product STATIC ${STARTLE_PRODUCT_SOURCES})
 target_link_libraries(startle_product PUBLIC startle_net startle_models startle_core)
 startle_precompile(startle_product)
@@ -22,7 +22,7 @@ set(STARTLE_SERVER_EXE_SOURCES "")
 set(STARTLE_SERVER_LIB_SOURCES "")
 foreach(src ${STARTLE_SERVER_ALL})
   file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
-  if(rel MATCHES "^(product|http|robot_link)/")
+  if(rel MATCHES "^(product|events|http|robot_link)/")
     continue()
   elseif(rel STREQUAL "main.cpp" OR rel MATCHES "^(commands|cli)/")
     list(APPEND STARTLE_SERVER_EXE_SOURCES ${src})

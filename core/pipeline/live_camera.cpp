@@ -36,10 +36,16 @@ bool LiveCamera::publish_one() {
   if (!img || img->bgr.empty()) return false;
   std::vector<std::uint8_t> bytes;
   cv::imencode(".jpg", img->bgr, bytes, {cv::IMWRITE_JPEG_QUALITY, quality_});
-  auto e = make_event(event::kFrame, "", img->t_s,
-                      {{"view", -1}, {"live", true}, {"head_yaw_deg", img->head_yaw_rad * kDeg},
-                       {"head_pitch_deg", img->head_pitch_rad * kDeg}, {"body_yaw_deg", img->body_yaw_rad * kDeg},
-                       {"width", img->bgr.cols}, {"height", img->bgr.rows}, {"t_s", img->t_s}});
+  payload::Frame f;
+  f.view = -1;
+  f.live = true;
+  f.head_yaw_deg = img->head_yaw_rad * kDeg;
+  f.head_pitch_deg = img->head_pitch_rad * kDeg;
+  f.body_yaw_deg = img->body_yaw_rad * kDeg;
+  f.width = img->bgr.cols;
+  f.height = img->bgr.rows;
+  f.t_s = img->t_s;
+  auto e = make_event("", img->t_s, std::move(f));
   e.jpeg = std::make_shared<const std::vector<std::uint8_t>>(std::move(bytes));
   bus_.publish(std::move(e));
   ++published_;

@@ -1,6 +1,5 @@
-// What a trial tells the world: each stage's result as a TrialEvent on the bus (payloads:
-// EVENTS.md). The stages return typed results; this is the one place that turns them into
-// event payloads.
+// What a trial tells the world: each stage's result as a TrialEvent on the bus, its payload a
+// typed struct (trial_event.hpp; fields: EVENTS.md). The server turns payloads into JSON.
 #pragma once
 #include <string>
 
@@ -34,8 +33,8 @@ class TrialPublisher {
   void audio_level(const audio::AudioLevel& level);
 
  private:
-  void publish(const char* type, const std::string& trial, double t, nlohmann::json data,
-               std::shared_ptr<const std::vector<std::uint8_t>> jpeg = nullptr);
+  template <typename P>
+  void publish(const std::string& trial, double t, P payload, std::shared_ptr<const std::vector<std::uint8_t>> jpeg = nullptr);
 
   EventBus& bus_;
   double distance_scale_deg_, others_share_;

@@ -9,6 +9,7 @@ namespace startle::store {
 namespace fs = std::filesystem;
 using nlohmann::json;
 namespace ev = pipeline::event;
+namespace payload = pipeline::payload;
 
 namespace {
 
@@ -27,9 +28,8 @@ std::string mime_for_extension(const std::string& ext) {
   return "application/octet-stream";
 }
 
-// Stage timings arrive either as {"timings_ms": {...}} or as a flat {stage: ms} object.
-std::map<std::string, double> timings_of(const json& data) {
-  const json& src = data.contains("timings_ms") && data["timings_ms"].is_object() ? data["timings_ms"] : data;
+// The numeric stage timings (the per-view lists are in the stored events).
+std::map<std::string, double> timings_of(const json& src) {
   std::map<std::string, double> out;
   if (!src.is_object()) return out;
   for (auto it = src.begin(); it != src.end(); ++it)
@@ -42,10 +42,10 @@ std::map<std::string, double> timings_of(const json& data) {
 TrialRecorder::TrialRecorder(Store& store, SessionProvider active_session)
     : store_(store), active_session_(std::move(active_session)) {}
 
-bool TrialRecorder::record(const pipeline::TrialEvent& e) {
+bool TrialRecorder::record(const pipeline::TrialEvent& e, const json& data) {
   if (e.trial_id.empty()) return true;  // live streams (state, audio level, live view) are not stored
   try {
-    record_or_throw(e);
+    record_or_throw(e, data);
     return true;
   } catch (const std::exception& ex) {
     spdlog::error("store: cannot record {} of trial {}: {}", e.type, e.trial_id, ex.what());
@@ -53,77 +53,61 @@ bool TrialRecorder::record(const pipeline::TrialEvent& e) {
   }
 }
 
-void TrialRecorder::ensure_trial(const pipeline::TrialEvent& e) {
+void TrialRecorder::ensure_trial(const pipeline::TrialEvent& e, const json& data) {
   {
     std::lock_guard lock(mutex_);
     if (open_trials_.count(e.trial_id)) return;
     open_trials_.insert(e.trial_id);
   }
-  const std::string scenario = e.data.is_object() && e.data.contains("scenario") && e.data["scenario"].is_string()
-                                   ? e.data["scenario"].get<std::string>()
-                                   : "";
+  const auto* started = e.as<payload::TrialStarted>();
   const std::string session = active_session_ ? active_session_() : "";
-  store_.begin_trial(e.trial_id, session, scenario, now_s(), e.type == ev::kTrialStarted ? e.data : json::object());
+  store_.begin_trial(e.trial_id, session, started ? started->scenario : "", now_s(), started ? data : json::object());
 }
 
-void TrialRecorder::copy_referenced_files(const pipeline::TrialEvent& e) {
-  static const std::vector<std::string> keys = {"wav", "wav_path", "audio_path", "clip_path", "video_path",
-                                                "path", "file"};
-  if (!e.data.is_object()) return;
-  for (const auto& key : keys) {
-    if (!e.data.contains(key) || !e.data[key].is_string()) continue;
-    const fs::path src = e.data[key].get<std::string>();
-    std::error_code ec;
-    if (src.empty() || !fs::is_regular_file(src, ec)) continue;
-    const std::string ext = src.extension().string();
-    const std::string mime = mime_for_extension(ext);
-    std::string kind = "other", base = e.type;
-    if (e.type == ev::kSpeech) kind = base = "speech";
-    else if (mime.rfind("video/", 0) == 0) kind = base = "video";
-    else if (key == "clip_path" || mime.rfind("audio/", 0) == 0) kind = base = "clip";
-    else if (mime.rfind("image/", 0) == 0) kind = "image";
-    store_.add_media_file(e.trial_id, base + ext, kind, mime, src);
-  }
+void TrialRecorder::copy_media(const pipeline::TrialEvent& e) {
+  // The files a trial wrote and names: the speech NAO said and the clip it heard.
+  std::string path, kind;
+  if (const auto* s = e.as<payload::Speech>()) path = s->wav, kind = "speech";
+  else if (const auto* c = e.as<payload::SoundClasses>()) path = c->clip_path, kind = "clip";
+  if (path.empty()) return;
+  const fs::path src = path;
+  std::error_code ec;
+  if (!fs::is_regular_file(src, ec)) return;
+  const std::string ext = src.extension().string();
+  store_.add_media_file(e.trial_id, kind + ext, kind, mime_for_extension(ext), src);
 }
 
-void TrialRecorder::record_or_throw(const pipeline::TrialEvent& e) {
-  ensure_trial(e);
-  store_.record_event(e.trial_id, e.seq, e.type, e.t, e.data);
-  copy_referenced_files(e);
-  const json& d = e.data;
-  if (e.type == ev::kTrialStarted && d.is_object()) {
+void TrialRecorder::record_or_throw(const pipeline::TrialEvent& e, const json& data) {
+  ensure_trial(e, data);
+  store_.record_event(e.trial_id, e.seq, e.type, e.t, data);
+  copy_media(e);
+  if (const auto* started = e.as<payload::TrialStarted>()) {
     // The fear module's state events open a trial before trial_started names its scenario.
-    json fields = {{"info", d}};
-    if (d.contains("scenario")) fields["scenario"] = d["scenario"];
-    store_.update_trial(e.trial_id, fields);
-  } else if (e.type == ev::kLoudSound && d.contains("azimuth_deg") && !d.value("ignored", false)) {
-    store_.update_trial(e.trial_id, {{"azimuth_deg", d["azimuth_deg"]}});
-  } else if (e.type == ev::kMotionPlanned && d.contains("fear_class")) {
-    store_.update_trial(e.trial_id, {{"fear_class", d["fear_class"]}});
-  } else if (e.type == ev::kVerdict) {
-    json fields = json::object();
-    if (d.contains("verdict")) fields["verdict"] = d["verdict"];
-    else if (d.contains("object")) fields["verdict"] = d["object"];
-    if (d.contains("sentence")) fields["sentence"] = d["sentence"];
-    store_.update_trial(e.trial_id, fields);
-  } else if (e.type == ev::kFrame && e.jpeg) {
-    int view = 0;
-    if (d.contains("view") && d["view"].is_number_integer()) view = d["view"].get<int>();
-    else {
+    store_.update_trial(e.trial_id, {{"info", data}, {"scenario", started->scenario}});
+  } else if (const auto* sound = e.as<payload::SoundOnset>()) {
+    if (!sound->ignored && !sound->queued) store_.update_trial(e.trial_id, {{"azimuth_deg", sound->sound.azimuth_deg}});
+  } else if (const auto* motion = e.as<payload::MotionPlanned>()) {
+    store_.update_trial(e.trial_id, {{"fear_class", motion->fear_class}});
+  } else if (const auto* verdict = e.as<payload::Verdict>()) {
+    store_.update_trial(e.trial_id, {{"verdict", verdict->verdict.label()}, {"sentence", verdict->sentence}});
+  } else if (const auto* frame = e.as<payload::Frame>(); frame && e.jpeg) {
+    int view = frame->view;
+    if (view < 0) {
       std::lock_guard lock(mutex_);
       view = views_seen_[e.trial_id]++;
     }
     store_.add_media(e.trial_id, "view" + std::to_string(view) + ".jpg", "image", "image/jpeg",
                      std::string(e.jpeg->begin(), e.jpeg->end()));
-  } else if (e.type == ev::kTimings) {
-    store_.set_timings(e.trial_id, timings_of(d));
+  } else if (const auto* timings = e.as<payload::Timings>()) {
+    store_.set_timings(e.trial_id, timings_of(timings->timings.to_json()));
   } else if (e.type == ev::kTrialDone || e.type == ev::kTrialAborted) {
-    if (auto t = timings_of(d); !t.empty() && d.contains("timings_ms")) store_.set_timings(e.trial_id, t);
-    if (e.type == ev::kTrialDone && d.contains("verdict")) {
-      store_.update_trial(e.trial_id, {{"verdict", d["verdict"]}, {"sentence", d.value("sentence", json())}});
-    }
     std::string reason;
-    if (d.contains("reason") && d["reason"].is_string()) reason = d["reason"].get<std::string>();
+    if (const auto* done = e.as<payload::TrialDone>()) {
+      store_.set_timings(e.trial_id, timings_of(done->timings.to_json()));
+      store_.update_trial(e.trial_id, {{"verdict", done->verdict}, {"sentence", done->sentence}});
+    } else if (const auto* aborted = e.as<payload::TrialAborted>()) {
+      reason = aborted->reason;
+    }
     store_.finish_trial(e.trial_id, e.type == ev::kTrialDone ? kDone : kAborted, reason, now_s());
     std::lock_guard lock(mutex_);
     open_trials_.erase(e.trial_id);

@@ -19,13 +19,15 @@ class TrialRecorder {
   using SessionProvider = std::function<std::string()>;  // the active study session ("" none)
   TrialRecorder(Store& store, SessionProvider active_session);
 
-  // Returns false (after logging) when the store refused the event; never throws.
-  bool record(const pipeline::TrialEvent& e);
+  // `data` is the event's payload as JSON (server/events/event_json.hpp: the server converts each
+  // event once, for the stream and the store). Returns false (after logging) when the store
+  // refused the event; never throws.
+  bool record(const pipeline::TrialEvent& e, const nlohmann::json& data);
 
  private:
-  void record_or_throw(const pipeline::TrialEvent& e);
-  void ensure_trial(const pipeline::TrialEvent& e);
-  void copy_referenced_files(const pipeline::TrialEvent& e);
+  void record_or_throw(const pipeline::TrialEvent& e, const nlohmann::json& data);
+  void ensure_trial(const pipeline::TrialEvent& e, const nlohmann::json& data);
+  void copy_media(const pipeline::TrialEvent& e);
 
   Store& store_;
   SessionProvider active_session_;

@@ -8,6 +8,7 @@
 #include "core/fusion/relation_table.hpp"
 #include "core/util/json_limits.hpp"
 #include "models/detector/detector_spec.hpp"
+#include "server/events/event_json.hpp"
 #include "server/http/static_files.hpp"
 #include "server/motion/motion_routes.hpp"
 #include "server/study/study_routes.hpp"
@@ -91,7 +92,7 @@ ServerApp::ServerApp(const config::Config& cfg, pipeline::EventBus& bus, TrialCo
   estop_->set_on_change([this](const json& latch) {
     json data = controller_ ? controller_->state() : json::object();
     data["estop"] = latch;
-    bus_.publish(pipeline::make_event(pipeline::event::kState, "", 0.0, std::move(data)));
+    hub_->publish_state(std::move(data));
   });
   if (estop_->latched() && controller_) controller_->disarm();  // latched before the restart: stays safe
   ctx_ = std::unique_ptr<ApiContext>(new ApiContext{
@@ -138,8 +139,9 @@ void ServerApp::start() {
   // Store first, then stream: whoever sees trial_done can read the committed trial.
   subscription_ = bus_.subscribe(
       [this](const pipeline::TrialEvent& e) {
-        if (!e.trial_id.empty()) recorder_->record(e);
-        hub_->publish(e);
+        json data = event_data(e);  // once, for the store and the stream
+        if (!e.trial_id.empty()) recorder_->record(e, data);
+        hub_->publish(e, std::move(data));
       },
       8);
   if (controller_) controller_->start_live_feed([this] { return hub_->has_subscribers(kTopicFrames); });

@@ -127,7 +127,9 @@ void publish_synthetic_until_closed(const Options& o, startle::pipeline::EventBu
   for (std::uint64_t i = 0;; ++i) {
     char c;
     if (::read(control_fd, &c, 1) == 0) break;  // parent closed: stop
-    auto e = startle::pipeline::make_event("frame", "", mono_now(), {{"view", -1}, {"head_yaw_deg", 0.0}});
+    startle::pipeline::payload::Frame f;
+    f.live = true;
+    auto e = startle::pipeline::make_event("", mono_now(), f);
     e.jpeg = frames[i % frames.size()];
     bus.publish(std::move(e));
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);

@@ -56,7 +56,8 @@ int run(const Options& o) {
   std::condition_variable heard_cv;
   std::set<std::string> heard_trials;
   auto subscription = bus.subscribe([&](const pipeline::TrialEvent& e) {
-    if (e.type != pipeline::event::kLoudSound || e.trial_id.empty() || e.data.value("ignored", false)) return;
+    const auto* sound = e.as<pipeline::payload::SoundOnset>();
+    if (!sound || e.trial_id.empty() || sound->ignored || sound->queued) return;
     {
       std::lock_guard lock(heard_mutex);
       heard_trials.insert(e.trial_id);

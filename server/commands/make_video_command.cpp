@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/config/config_loader.hpp"
+#include "server/events/event_json.hpp"
 #include "server/product/product_pipeline.hpp"
 #include "core/store/store.hpp"
 #include "core/store/trial_recorder.hpp"
@@ -46,7 +47,7 @@ std::string run_and_store(const startle::config::Config& cfg, startle::store::St
   if (cfg.at("robot.kind").get<std::string>() != "sim") throw cli::UsageError("--scenario needs robot.kind = sim");
   pipeline::EventBus bus;
   store::TrialRecorder recorder(store, [] { return std::string(); });
-  auto sub = bus.subscribe([&](const pipeline::TrialEvent& e) { recorder.record(e); }, 1 << 20);
+  auto sub = bus.subscribe([&](const pipeline::TrialEvent& e) { recorder.record(e, server::event_data(e)); }, 1 << 20);
   const auto rec = cli::run_scenario_trial(cfg, bus, o.scenario, o.seed);  // the recorder stores its clip.wav too
   bus.unsubscribe(sub);
   return rec.id;

@@ -1,5 +1,7 @@
 #include "server/ws/stream_hub.hpp"
 
+#include "server/events/event_json.hpp"
+
 #include <boost/beast/websocket.hpp>
 #include <spdlog/spdlog.h>
 
@@ -139,10 +141,19 @@ void StreamHub::publish_message(OutMessagePtr m) {
   for (auto& s : sessions()) s->deliver(m);
 }
 
-void StreamHub::publish(const pipeline::TrialEvent& e) {
+void StreamHub::publish(const pipeline::TrialEvent& e) { publish(e, event_data(e)); }
+
+void StreamHub::publish_state(json data) {
+  pipeline::TrialEvent e;
+  e.type = ev::kState;
+  e.seq = -1;  // not from the bus: outside its sequence
+  publish(e, std::move(data));
+}
+
+void StreamHub::publish(const pipeline::TrialEvent& e, json j) {
   auto m = std::make_shared<OutMessage>();
   m->topic = topic_for_event(e.type);
-  json j = e.data.is_object() ? e.data : json{{"data", e.data}};
+  if (!j.is_object()) j = json{{"data", std::move(j)}};
   j["type"] = e.type;
   j["trial"] = e.trial_id.empty() ? json(nullptr) : json(e.trial_id);
   j["t"] = e.t;

@@ -40,7 +40,12 @@ class StreamHub : public UpgradeHandler {
   std::optional<Response> check_upgrade(const Request& req) const override;
   void accept_upgrade(boost::asio::ip::tcp::socket socket, Request req) override;
 
-  void publish(const pipeline::TrialEvent& e);  // any thread, never blocks on a client
+  // Any thread, never blocks on a client. `data`: the event's payload as JSON (event_data(e);
+  // the server converts each event once, for the store and the stream).
+  void publish(const pipeline::TrialEvent& e, nlohmann::json data);
+  void publish(const pipeline::TrialEvent& e);
+  // A "state" message from the server itself (the e-stop latch beside the controller's state).
+  void publish_state(nlohmann::json data);
   void publish_message(OutMessagePtr m);
 
   nlohmann::json stats() const;

@@ -64,6 +64,10 @@ set(product_sources
   ${STARTLE_ROOT}/core/pipeline/scenario.cpp     # the scenario loader (FuzzController, scenario_file)
   ${STARTLE_ROOT}/core/audio/audio_io.cpp        # the upload decoder (FuzzController, audio_reader)
   ${STARTLE_ROOT}/core/fusion/relation_table.cpp # ServerApp checks scenario verdicts against
+  ${STARTLE_ROOT}/server/events/event_json.cpp   # events become JSON for the stream and the store
+  ${STARTLE_ROOT}/core/pipeline/trial_record.cpp # ... with the motion, detection and pair JSON
+  ${STARTLE_ROOT}/core/pipeline/stage_timings.cpp
+  ${STARTLE_ROOT}/core/fusion/source_scorer.cpp
   ${STARTLE_ROOT}/models/detector/detector_spec.cpp)  # the objects the relation table and detector know
 foreach(d ${dirs})
   file(GLOB d_sources CONFIGURE_DEPENDS ${STARTLE_ROOT}/${d}/*.cpp)

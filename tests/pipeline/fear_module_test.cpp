@@ -167,7 +167,7 @@ TEST(FearModule, FullTrialFindsTheBarkingDog) {
   ASSERT_EQ(frames.size(), 3u);
   ASSERT_TRUE(frames[0].jpeg);
   EXPECT_FALSE(cv::imdecode(*frames[0].jpeg, cv::IMREAD_COLOR).empty());
-  EXPECT_EQ(rig.of(id, event::kVerdict)[0].data["verdict"], "dog");
+  EXPECT_EQ(rig.of(id, event::kVerdict)[0].as<payload::Verdict>()->verdict.label(), "dog");
   const auto j = rec->to_json();
   EXPECT_EQ(j["verdict"], "dog");
   EXPECT_EQ(j["views"].size(), 3u);
@@ -306,7 +306,7 @@ TEST(FearModule, RobotFailureAbortsWithReason) {
   EXPECT_EQ(rec->abort_stage, "capturing");
   const auto aborted = rig.of(id, event::kTrialAborted);
   ASSERT_EQ(aborted.size(), 1u);
-  EXPECT_EQ(aborted[0].data["reason"], "robot lost: camera connection reset");
+  EXPECT_EQ(aborted[0].as<payload::TrialAborted>()->reason, "robot lost: camera connection reset");
 }
 
 TEST(FearModule, SoundDuringTrialIsLoggedNotStarted) {
@@ -325,8 +325,8 @@ TEST(FearModule, SoundDuringTrialIsLoggedNotStarted) {
   rig.bus.flush();
   const auto logged = rig.of(id, event::kLoudSound);
   ASSERT_GE(logged.size(), 2u);
-  EXPECT_FALSE(logged[0].data["ignored"].get<bool>());
-  EXPECT_TRUE(logged[1].data["ignored"].get<bool>());
+  EXPECT_FALSE(logged[0].as<payload::SoundOnset>()->ignored);
+  EXPECT_TRUE(logged[1].as<payload::SoundOnset>()->ignored);
   rig.bus.unsubscribe(sub);
   // No second trial was started by it.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));

@@ -58,15 +58,18 @@ TEST(LiveCamera, PublishesTheCurrentViewAtItsRateWhileWanted) {
   const auto& f = frames.back();
   EXPECT_TRUE(f.trial_id.empty());
   EXPECT_TRUE(f.droppable());
-  EXPECT_EQ(f.data["view"], -1);
-  EXPECT_EQ(f.data["width"], 160);
+  const auto* frame = f.as<payload::Frame>();
+  ASSERT_TRUE(frame);
+  EXPECT_TRUE(frame->live);
+  EXPECT_EQ(frame->view, -1);
+  EXPECT_EQ(frame->width, 160);
   ASSERT_TRUE(f.jpeg);
   const cv::Mat img = cv::imdecode(*f.jpeg, cv::IMREAD_COLOR);
   ASSERT_FALSE(img.empty());
   EXPECT_EQ(img.cols, 160);
   EXPECT_EQ(img.rows, 120);
   // The view follows the head: once the turn has finished, the frames carry its yaw.
-  EXPECT_NEAR(f.data["head_yaw_deg"].get<double>(), 0.5 * 180 / M_PI, 0.01);
+  EXPECT_NEAR(frame->head_yaw_deg, 0.5 * 180 / M_PI, 0.01);
   live.stop();
   EXPECT_GE(live.published(), frames.size());
 }

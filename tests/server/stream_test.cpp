@@ -11,6 +11,13 @@
 
 namespace startle::test {
 namespace {
+// A state event whose state string marks it (and `pad` makes it as large as needed).
+pipeline::TrialEvent state_event(const std::string& marker, const std::string& pad = "") {
+  return pipeline::make_event("", 0.0, pipeline::payload::State{marker, false, pad});
+}
+}  // namespace
+
+namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 
@@ -60,7 +67,7 @@ TEST(Stream, RunScenarioStreamsEveryEventAndStoresTheTrial) {
       EXPECT_EQ(rec["verdict"], "dog");
       EXPECT_EQ(rec["scenario"], "dog_left");
       EXPECT_EQ(rec["media"].size(), 3u);
-      EXPECT_EQ(rec["timings_ms"]["onset_to_first_command"], 7.5);
+      EXPECT_EQ(rec["timings_ms"]["onset_to_first_command_ms"], 7.5);
       EXPECT_EQ(rec["scores"]["pairs"][0]["object"], "dog");
       break;
     }
@@ -175,7 +182,7 @@ TEST(Stream, PrivateReadStreamsNothingBeforeAValidAuthMessage) {
   auto refused = ws->read_type("error");
   ASSERT_TRUE(refused);
   EXPECT_EQ((*refused)["detail"]["status"], 401);
-  f.bus.publish(pipeline::make_event("state", "", 0.0, {{"state", "idle"}}));
+  f.bus.publish(state_event("idle"));
   f.bus.flush();
   ws->send_json({{"type", "auth"}, {"token", "wrong-token"}});
   ASSERT_TRUE(ws->read_type("error"));
@@ -183,7 +190,7 @@ TEST(Stream, PrivateReadStreamsNothingBeforeAValidAuthMessage) {
   auto next = ws->read(std::chrono::seconds(10));
   ASSERT_TRUE(next);
   EXPECT_EQ(next->json().value("type", ""), "auth") << "the state event published before auth reached the client";
-  f.bus.publish(pipeline::make_event("state", "", 0.0, {{"state", "idle"}}));
+  f.bus.publish(state_event("idle"));
   f.bus.flush();
   EXPECT_TRUE(ws->read_type("state"));
   // The token is never taken from a URL.
@@ -195,7 +202,9 @@ TEST(Stream, PrivateReadStreamsNothingBeforeAValidAuthMessage) {
 }
 
 pipeline::TrialEvent live_frame(std::shared_ptr<const std::vector<std::uint8_t>> jpeg) {
-  auto e = pipeline::make_event("frame", "", 0.0, {{"view", -1}, {"head_yaw_deg", 0.0}});
+  pipeline::payload::Frame frame;
+  frame.live = true;
+  auto e = pipeline::make_event("", 0.0, frame);
   e.jpeg = std::move(jpeg);
   return e;
 }
@@ -215,7 +224,7 @@ TEST(Stream, StaleFramesAreDroppedButEventsNeverAre) {
   constexpr int kFrames = 300, kEvents = 30;
   for (int i = 0; i < kFrames; ++i) {
     f.bus.publish(live_frame(big));
-    if (i % (kFrames / kEvents) == 0) f.bus.publish(pipeline::make_event("state", "", 0, {{"n", i / (kFrames / kEvents)}}));
+    if (i % (kFrames / kEvents) == 0) f.bus.publish(state_event("n:" + std::to_string(i / (kFrames / kEvents))));
     f.bus.flush();
   }
   std::this_thread::sleep_for(300ms);  // the client is not reading meanwhile
@@ -229,8 +238,8 @@ TEST(Stream, StaleFramesAreDroppedButEventsNeverAre) {
       EXPECT_GT(d.header.frame_id, last_frame);
       last_frame = d.header.frame_id;
       ++frames;
-    } else if (auto j = m->json(); j["type"] == "state" && j.contains("n")) {
-      EXPECT_EQ(j["n"], events);  // every event, in order
+    } else if (auto j = m->json(); j["type"] == "state" && j["state"].get<std::string>().rfind("n:", 0) == 0) {
+      EXPECT_EQ(j["state"], "n:" + std::to_string(events));  // every event, in order
       ++events;
     }
   }
@@ -249,13 +258,13 @@ TEST(Stream, ClientRateCapAppliesToLiveFrames) {
   ASSERT_TRUE(ws->read_type("rate"));
   auto small = make_jpeg(32, 24, 1);
   for (int i = 0; i < 40; ++i) f.bus.publish(live_frame(small));
-  f.bus.publish(pipeline::make_event("state", "", 0, {{"end", true}}));
+  f.bus.publish(state_event("end"));
   int frames = 0;
   for (;;) {
     auto m = ws->read(20s);
     ASSERT_TRUE(m);
     if (m->binary) ++frames;
-    else if (m->json().contains("end")) break;
+    else if (m->json().value("state", "") == "end") break;
   }
   EXPECT_GE(frames, 1);
   EXPECT_LE(frames, 2);  // 40 frames published within far less than the 2 s interval
@@ -296,8 +305,9 @@ TEST(Stream, AClientThatStopsReadingLosesFramesThenIsDisconnectedOthersKeepTheir
         continue;
       }
       auto j = m->json();
-      if (!j.contains("k")) continue;
-      if (j["k"] != events.load()) in_order = false;
+      const std::string marker = j.value("state", "");
+      if (marker.rfind("k:", 0) != 0) continue;
+      if (marker != "k:" + std::to_string(events.load())) in_order = false;
       ++events;
     }
   });
@@ -308,7 +318,7 @@ TEST(Stream, AClientThatStopsReadingLosesFramesThenIsDisconnectedOthersKeepTheir
   const std::string pad(40000, 'p');
   for (int k = 0; k < kRounds; ++k) {
     f.bus.publish(live_frame(frame));
-    f.bus.publish(pipeline::make_event("state", "", 0, {{"k", k}, {"pad", pad}}));
+    f.bus.publish(state_event("k:" + std::to_string(k), pad));
     std::this_thread::sleep_for(15ms);
   }
   f.bus.flush();

@@ -94,14 +94,24 @@ class TestController : public server::TrialController {
       std::lock_guard lock(mutex_);
       f();
     }
-    publish("state", "", state());
+    publish_state();
   }
 
-  void publish(const std::string& type, const std::string& trial, nlohmann::json data,
-               std::shared_ptr<const std::vector<std::uint8_t>> jpeg = nullptr) {
-    auto e = pipeline::make_event(type, trial, elapsed(), std::move(data));
+  template <typename P>
+  void publish(const std::string& trial, P payload, std::shared_ptr<const std::vector<std::uint8_t>> jpeg = nullptr) {
+    auto e = pipeline::make_event(trial, elapsed(), std::move(payload));
     e.jpeg = std::move(jpeg);
     bus_.publish(std::move(e));
+  }
+  void publish_state() {
+    pipeline::payload::State s;
+    {
+      std::lock_guard lock(mutex_);
+      s.state = running_ ? "reacting" : (armed_ ? "armed" : "idle");
+      s.armed = armed_;
+    }
+    s.robot = "test";
+    publish("", s);
   }
   double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
 
@@ -136,37 +146,75 @@ class TestController : public server::TrialController {
         std::lock_guard lock(mutex_);
         reason = stop_reason_;
       }
-      if (ok)
-        publish("trial_done", id, {{"verdict", verdict}, {"sentence", sentence(verdict)}});
-      else
-        publish("trial_aborted", id, {{"reason", reason}});
+      namespace payload = pipeline::payload;
+      if (ok) {
+        payload::TrialDone d;
+        d.verdict = verdict;
+        d.sentence = sentence(verdict);
+        d.timings.onset_to_first_command_ms = 7.5;
+        publish(id, d);
+      } else {
+        publish(id, payload::TrialAborted{reason, "reacting"});
+      }
       {
         std::lock_guard lock(mutex_);
         running_ = false;
       }
-      publish("state", "", state());
+      publish_state();
     };
-    publish("trial_started", id, {{"scenario", scenario}, {"seed", seed}});
-    publish("state", "", state());
-    publish("loud_sound", id, {{"t0_s", 0.0}, {"azimuth_deg", azimuth}, {"confidence", 0.92}, {"level_dbfs", -6.0}});
-    publish("motion_planned", id, {{"fear_class", "protect_head"}, {"seed", seed},
-                                   {"joint_names", {"LShoulderPitch", "RShoulderPitch"}},
-                                   {"times_s", {0.0, 0.5}}, {"angles", {{1.4, 1.4}, {0.2, 0.3}}}});
+    namespace payload = pipeline::payload;
+    payload::TrialStarted started;
+    started.scenario = scenario;
+    started.seed = seed;
+    started.robot = "test";
+    publish(id, started);
+    publish_state();
+    payload::SoundOnset sound;
+    sound.sound = {0.0, azimuth, 0.0, 0.92, -6.0};
+    sound.world_azimuth_deg = azimuth;
+    publish(id, sound);
+    payload::MotionPlanned motion;
+    motion.fear_class = "protect_head";
+    motion.seed = seed;
+    motion.joints.joint_names = {"LShoulderPitch", "RShoulderPitch"};
+    motion.joints.times_s = {0.0, 0.5};
+    motion.joints.angles = {{1.4, 1.4}, {0.2, 0.3}};
+    publish(id, motion);
     if (!step()) return finish(false);
     for (int v = 0; v < 3; ++v) {
       const double yaw = azimuth + 15.0 * (v - 1);
-      publish("frame", id, {{"view", v}, {"head_yaw_deg", yaw}}, make_jpeg(64, 48, v));
-      publish("detections", id, {{"view", v}, {"head_yaw_deg", yaw},
-                                 {"boxes", {{{"label", "dog"}, {"object", "dog"}, {"confidence", 0.8},
-                                             {"box", {10, 8, 20, 16}}, {"bearing_deg", yaw}}}}});
+      payload::Frame frame;
+      frame.view = v;
+      frame.head_yaw_deg = yaw;
+      frame.view_azimuth_deg = yaw;
+      frame.width = 64;
+      frame.height = 48;
+      publish(id, frame, make_jpeg(64, 48, v));
+      payload::Detections d;
+      d.view = v;
+      d.width = 64;
+      d.height = 48;
+      d.boxes.push_back({pipeline::DetectedObject{"dog", "dog", 0.8f, cv::Rect2f(10, 8, 20, 16)}, yaw, 0.0});
+      publish(id, d);
       if (!step()) return finish(false);
     }
-    publish("sound_classes", id, {{"classes", {{"dog_bark", 0.9}, {"siren", 0.1}}}});
-    publish("scores", id, {{"pairs", {{{"sound", "dog_bark"}, {"object", "dog"}, {"score", 0.6}}}}});
-    publish("verdict", id, {{"verdict", verdict}, {"sentence", sentence(verdict)}});
+    publish(id, payload::SoundClasses{{"dog_bark", "siren"}, {0.9f, 0.1f}, 0.0, 3.5, 40.0, false, 1, ""});
+    fusion::PairScore pair;
+    pair.sound = "dog_bark";
+    pair.object = pair.instance = "dog";
+    pair.score = 0.6;
+    publish(id, payload::Scores{{pair}, 0.05});
+    payload::Verdict v;
+    v.verdict.in_view = verdict != "not in view";
+    if (v.verdict.in_view) v.verdict.object = v.verdict.instance = verdict;
+    v.sentence = sentence(verdict);
+    publish(id, v);
     if (!step()) return finish(false);
-    publish("speech", id, {{"text", sentence(verdict)}});
-    publish("timings", id, {{"timings_ms", {{"onset_to_first_command", 7.5}, {"classify", 40.0}, {"detect", 55.0}}}});
+    publish(id, payload::Speech{sentence(verdict), "", 1.0});
+    payload::Timings timings;
+    timings.timings.onset_to_first_command_ms = 7.5;
+    timings.timings.classification_ms = 40.0;
+    publish(id, timings);
     finish(true);
   }
 

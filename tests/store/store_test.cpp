@@ -10,6 +10,7 @@
 #include "core/store/migrations.hpp"
 #include "core/store/store.hpp"
 #include "core/store/trial_recorder.hpp"
+#include "server/events/event_json.hpp"
 #include "tests/support/test_env.hpp"
 
 namespace startle::store {
@@ -168,11 +169,15 @@ TEST(Store, RunningTrialsBecomeInterruptedOnReopen) {
   EXPECT_EQ((*s.trial("t-done"))["status"], "done");
 }
 
-pipeline::TrialEvent event(std::int64_t seq, const char* type, const std::string& trial, json data = json::object()) {
-  auto e = pipeline::make_event(type, trial, 0.1 * static_cast<double>(seq), std::move(data));
+template <typename P>
+pipeline::TrialEvent event(std::int64_t seq, const std::string& trial, P payload) {
+  auto e = pipeline::make_event(trial, 0.1 * static_cast<double>(seq), std::move(payload));
   e.seq = seq;
   return e;
 }
+// As the server records: with the event's JSON from the one converter.
+bool record(TrialRecorder& rec, const pipeline::TrialEvent& e) { return rec.record(e, server::event_data(e)); }
+namespace payload = pipeline::payload;
 
 TEST(TrialRecorder, TurnsAnEventSequenceIntoAStoredTrial) {
   const auto dir = test::scratch_dir("recorder");
@@ -182,20 +187,46 @@ TEST(TrialRecorder, TurnsAnEventSequenceIntoAStoredTrial) {
   const std::string wav = (dir / "speech_src.wav").string();
   std::ofstream(wav) << "RIFF fake wav";
   std::int64_t seq = 1;
-  ASSERT_TRUE(rec.record(event(seq++, "trial_started", "t-9", {{"scenario", "dog_left"}})));
-  rec.record(event(seq++, "loud_sound", "t-9", {{"azimuth_deg", -30.0}, {"confidence", 0.9}}));
-  rec.record(event(seq++, "motion_planned", "t-9", {{"fear_class", "protect_head"}}));
+  payload::TrialStarted started;
+  started.scenario = "dog_left";
+  ASSERT_TRUE(record(rec, event(seq++, "t-9", started)));
+  payload::SoundOnset sound;
+  sound.sound.azimuth_deg = -30.0;
+  sound.sound.confidence = 0.9;
+  record(rec, event(seq++, "t-9", sound));
+  payload::MotionPlanned motion;
+  motion.fear_class = "protect_head";
+  record(rec, event(seq++, "t-9", motion));
   for (int v = 0; v < 3; ++v) {
-    auto f = event(seq++, "frame", "t-9", {{"view", v}, {"head_yaw_deg", -30.0 + 15 * (v - 1)}});
+    payload::Frame frame;
+    frame.view = v;
+    frame.head_yaw_deg = -30.0 + 15 * (v - 1);
+    auto f = event(seq++, "t-9", frame);
     f.jpeg = std::make_shared<const std::vector<std::uint8_t>>(std::vector<std::uint8_t>{0xff, 0xd8, std::uint8_t(v), 0xff, 0xd9});
-    rec.record(f);
+    record(rec, f);
   }
-  rec.record(event(seq++, "scores", "t-9", {{"pairs", json::array({{{"sound", "dog_bark"}, {"object", "dog"}, {"score", 0.7}}})}}));
-  rec.record(event(seq++, "verdict", "t-9", {{"verdict", "dog"}, {"sentence", "I think it was the dog."}}));
-  rec.record(event(seq++, "speech", "t-9", {{"wav_path", wav}}));
-  rec.record(event(seq++, "timings", "t-9", {{"timings_ms", {{"onset_to_first_command", 9.0}}}}));
-  rec.record(event(seq++, "trial_done", "t-9"));
-  rec.record(event(seq++, "audio_level", "", {{"dbfs", -40}}));  // not a trial event: not stored
+  payload::Scores scores;
+  fusion::PairScore pair;
+  pair.sound = "dog_bark";
+  pair.object = pair.instance = "dog";
+  pair.score = 0.7;
+  scores.pairs = {pair};
+  record(rec, event(seq++, "t-9", scores));
+  payload::Verdict verdict;
+  verdict.verdict.in_view = true;
+  verdict.verdict.object = "dog";
+  verdict.sentence = "I think it was the dog.";
+  record(rec, event(seq++, "t-9", verdict));
+  record(rec, event(seq++, "t-9", payload::Speech{"I think it was the dog.", wav, 1.2}));
+  payload::Timings timings;
+  timings.timings.onset_to_first_command_ms = 9.0;
+  record(rec, event(seq++, "t-9", timings));
+  payload::TrialDone done;
+  done.verdict = "dog";
+  done.sentence = verdict.sentence;
+  done.timings = timings.timings;
+  record(rec, event(seq++, "t-9", done));
+  record(rec, event(seq++, "", payload::AudioLevel{}));  // not a trial event: not stored
 
   auto t = s.trial("t-9");
   ASSERT_TRUE(t);
@@ -207,18 +238,27 @@ TEST(TrialRecorder, TurnsAnEventSequenceIntoAStoredTrial) {
   EXPECT_EQ((*t)["fear_class"], "protect_head");
   EXPECT_DOUBLE_EQ((*t)["azimuth_deg"].get<double>(), -30.0);
   EXPECT_EQ((*t)["events"].size(), static_cast<std::size_t>(seq - 2));
-  EXPECT_DOUBLE_EQ((*t)["timings_ms"]["onset_to_first_command"].get<double>(), 9.0);
+  EXPECT_DOUBLE_EQ((*t)["timings_ms"]["onset_to_first_command_ms"].get<double>(), 9.0);
   std::vector<std::string> names;
   for (const auto& m : (*t)["media"]) names.push_back(m["name"]);
   EXPECT_EQ(names, (std::vector<std::string>{"speech.wav", "view0.jpg", "view1.jpg", "view2.jpg"}));
   EXPECT_EQ(s.media("t-9", "speech.wav")->kind, "speech");
+  // Each stored event is the payload as the server streams it.
+  int verdicts = 0;
+  for (const auto& stored : (*t)["events"])
+    if (stored["type"] == "verdict") {
+      ++verdicts;
+      EXPECT_EQ(stored["data"]["sentence"], "I think it was the dog.");
+      EXPECT_EQ(stored["data"]["verdict"], "dog");
+    }
+  EXPECT_EQ(verdicts, 1);
 }
 
 TEST(TrialRecorder, AbortedTrialKeepsItsReason) {
   Store s(test::scratch_dir("recorder-abort"));
   TrialRecorder rec(s, nullptr);
-  rec.record(event(1, "trial_started", "t-a"));
-  rec.record(event(2, "trial_aborted", "t-a", {{"reason", "robot lost"}}));
+  record(rec, event(1, "t-a", payload::TrialStarted{}));
+  record(rec, event(2, "t-a", payload::TrialAborted{"robot lost", "capturing"}));
   auto t = s.trial("t-a");
   EXPECT_EQ((*t)["status"], "aborted");
   EXPECT_EQ((*t)["abort_reason"], "robot lost");
@@ -231,11 +271,21 @@ TEST(TrialRecorder, AbortedTrialKeepsItsReason) {
 TEST(TrialRecorder, StateEventsBeforeTrialStartedStillGetTheScenario) {
   Store s(test::scratch_dir("recorder-state-first"));
   TrialRecorder rec(s, nullptr);
-  rec.record(event(1, "state", "t-s", {{"state", "triggered"}}));
-  rec.record(event(2, "state", "t-s", {{"state", "reacting"}}));
-  rec.record(event(3, "trial_started", "t-s", {{"scenario", "dog_bark"}, {"source", "scenario"}, {"seed", 4}}));
-  rec.record(event(4, "loud_sound", "t-s", {{"azimuth_deg", 33.0}, {"ignored", false}}));
-  rec.record(event(5, "loud_sound", "t-s", {{"azimuth_deg", -90.0}, {"ignored", true}, {"reason", "trial running"}}));
+  record(rec, event(1, "t-s", payload::State{"triggered", false, "sim"}));
+  record(rec, event(2, "t-s", payload::State{"reacting", false, "sim"}));
+  payload::TrialStarted started;
+  started.scenario = "dog_bark";
+  started.source = "scenario";
+  started.seed = 4;
+  record(rec, event(3, "t-s", started));
+  payload::SoundOnset heard;
+  heard.sound.azimuth_deg = 33.0;
+  record(rec, event(4, "t-s", heard));
+  payload::SoundOnset ignored;
+  ignored.sound.azimuth_deg = -90.0;
+  ignored.ignored = true;
+  ignored.reason = "a trial is running";
+  record(rec, event(5, "t-s", ignored));
   auto t = s.trial("t-s");
   ASSERT_TRUE(t);
   EXPECT_EQ((*t)["scenario"], "dog_bark");
