@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "core/audio/audio_clip.hpp"
+#include "core/audio/clip_dataset.hpp"
 #include "models/sound/eval/confusion_image.hpp"
 #include "models/sound/eval/cross_validation.hpp"
 #include "models/sound/sound_classifier.hpp"
@@ -27,7 +28,19 @@ struct EvalSoundOptions {
   int folds = 0, epochs = startle::sound::train::TrainOptions{}.max_epochs, min_clips = 10, min_recordings = 5, jobs = 1;
   std::uint64_t seed = 1;
   bool json = false;
+  bool early_policy = false;
 };
+
+// A trial's view of a recording: from the watcher's pre-roll before the clip's main onset to
+// `after_s` after it (zero-padded where the recording is shorter), as the watcher captures it.
+std::vector<float> as_captured(const std::vector<float>& x, int rate, double pre_roll_s, double after_s) {
+  const auto onset = static_cast<long>(startle::audio::main_onset_sample(x, rate));
+  const long from = onset - static_cast<long>(pre_roll_s * rate), to = onset + static_cast<long>(after_s * rate);
+  std::vector<float> out;
+  out.reserve(static_cast<std::size_t>(to - from));
+  for (long i = from; i < to; ++i) out.push_back(i >= 0 && i < static_cast<long>(x.size()) ? x[static_cast<std::size_t>(i)] : 0.0f);
+  return out;
+}
 
 nlohmann::json not_covered_json(const std::vector<std::string>& classes, const std::vector<std::pair<std::string, std::vector<float>>>& clips) {
   std::map<std::string, std::map<std::string, int>> predicted;
@@ -79,6 +92,17 @@ int run_model(const EvalSoundOptions& o) {
   const auto model_file = o.model.empty() ? std::filesystem::path(startle::cli::load_command_config(o.config, o.overrides).at("sound.model").get<std::string>())
                                           : std::filesystem::path(o.model);
   const auto model = load_sound_classifier(model_file);
+  // --early-policy: each recording as the trial hears it, the early clip first and the full clip
+  // when the early one is unsure (sound.early_min_probability), with the config's clip lengths.
+  double pre_roll_s = 1, early_s = 1, full_s = 2.5, early_min = 0.8;
+  if (o.early_policy) {
+    const auto cfg = startle::cli::load_command_config(o.config, o.overrides);
+    pre_roll_s = cfg.at("audio.pre_roll_s").get<double>();
+    early_s = cfg.at("audio.early_clip_s").get<double>();
+    full_s = cfg.at("audio.post_onset_s").get<double>();
+    early_min = cfg.at("sound.early_min_probability").get<double>();
+  }
+  int early_taken = 0, early_right = 0, full_right = 0, policy_n = 0;
   const auto& classes = model->class_names();
   std::vector<eval::Prediction> predictions;
   std::vector<std::pair<std::string, std::vector<float>>> uncovered;
@@ -93,9 +117,28 @@ int run_model(const EvalSoundOptions& o) {
       clip.channels.push_back(c.samples);
       return model->classify(clip);
     };
-    for (const auto& c : loaded.clips) {
-      auto p = classify(c);
+    auto top = [](const std::vector<float>& p) { return static_cast<int>(std::max_element(p.begin(), p.end()) - p.begin()); };
+    for (auto c : loaded.clips) {
       const auto it = std::find(classes.begin(), classes.end(), c.record.label);
+      std::vector<float> p;
+      if (o.early_policy) {
+        const std::vector<float> original = c.samples;
+        c.samples = as_captured(original, 16000, pre_roll_s, early_s);
+        auto early = classify(c);
+        c.samples = as_captured(original, 16000, pre_roll_s, full_s);
+        auto full = classify(c);
+        const bool sure = early[static_cast<std::size_t>(top(early))] >= early_min && early_s > 0;
+        if (it != classes.end()) {
+          const int truth = static_cast<int>(it - classes.begin());
+          ++policy_n;
+          early_right += top(early) == truth;
+          full_right += top(full) == truth;
+          early_taken += sure;
+        }
+        p = sure ? std::move(early) : std::move(full);
+      } else {
+        p = classify(c);
+      }
       if (it == classes.end()) uncovered.emplace_back(c.record.label, std::move(p));
       else predictions.push_back({static_cast<int>(it - classes.begin()), std::move(p), c.record.source, c.record.file.string()});
     }
@@ -111,6 +154,11 @@ int run_model(const EvalSoundOptions& o) {
   j["classes"] = classes;
   j["not_covered"] = not_covered_json(classes, uncovered);
   j["background_max_prob"] = eval::distribution_json(background_max);
+  if (o.early_policy && policy_n > 0)
+    j["early_policy"] = {{"early_clip_s", early_s}, {"full_clip_s", full_s}, {"early_min_probability", early_min},
+                         {"accuracy_early_clip", static_cast<double>(early_right) / policy_n},
+                         {"accuracy_full_clip", static_cast<double>(full_right) / policy_n},
+                         {"early_share", static_cast<double>(early_taken) / policy_n}, {"n", policy_n}};
   j["skipped"] = skipped.size();
   j["skipped_files"] = skipped;
   if (!o.png.empty()) eval::write_confusion_png(metrics, o.png);
@@ -129,12 +177,16 @@ startle::cli::CommandRegistration registration{{"eval", "sound", "Evaluate the s
   app.add_option("--min-clips", o->min_clips, "clips a class needs to be learnt (folds)")->check(CLI::Range(2, 100000));
   app.add_option("--min-recordings", o->min_recordings, "recordings a class needs to be learnt (folds)")->check(CLI::Range(1, 100000));
   app.add_option("--confusion-png", o->png, "also draw the confusion matrix into this PNG");
+  app.add_flag("--early-policy", o->early_policy,
+               "score each recording as a trial hears it: the early clip (audio.early_clip_s after its onset), or the full "
+               "clip (audio.post_onset_s) when the early one's top class is below sound.early_min_probability");
   app.add_option("--option", o->train_options, "training option for the folds, KEY.PATH=VALUE (e.g. augment.pitch_probability=0); repeatable");
   app.add_option("--jobs", o->jobs, "folds trained at once, one thread each (same result for any value)")->check(CLI::Range(1, 64));
   startle::cli::add_json_flag(app, o->json);
   return [o] {
     if (o->folds && !o->model.empty()) throw startle::cli::UsageError("--folds trains its own models; it cannot be combined with --model");
     if (!o->folds && !o->train_options.empty()) throw startle::cli::UsageError("--option sets how the folds train; it needs --folds");
+    if (o->folds && o->early_policy) throw startle::cli::UsageError("--early-policy scores a model; it cannot be combined with --folds");
     return o->folds ? run_folds(*o) : run_model(*o);
   };
 }}};

@@ -169,3 +169,27 @@ TEST(ConfigSections, DetectorSoundAndFusionFilesComeFromTheirSections) {
   EXPECT_NE(bench_sound.exit_code, 0);
   EXPECT_NE(bench_sound.err.find("missing-sound.bin"), std::string::npos) << bench_sound.err;
 }
+
+// sound.early_min_probability and audio.early_clip_s decide which clip names the sound; `eval sound
+// --early-policy` scores real recordings the way a trial hears them. Early always (threshold 0):
+// every answer is the early clip's; no early clip: every answer is the full clip's.
+TEST(ConfigSections, TheEarlyDecisionSettingsChooseWhichClipNamesTheSound) {
+  REQUIRE_SHIPPED_MODELS();
+  const auto sounds = startle::test::data_dir() / "sounds";
+  STARTLE_REQUIRE_PATH(sounds / "metadata.csv");
+  auto policy = [&](std::vector<std::string> set) {
+    std::vector<std::string> args = {"eval", "sound", "--data", sounds.string(), "--early-policy", "--json"};
+    for (const auto& s : set) args.insert(args.end(), {"--set", s});
+    const auto r = run_startle(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.last_json();
+  };
+  const json always = policy({"sound.early_min_probability=0"});
+  EXPECT_DOUBLE_EQ(always["early_policy"]["early_share"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(always["accuracy"].get<double>(), always["early_policy"]["accuracy_early_clip"].get<double>());
+  const json never = policy({"audio.early_clip_s=0"});
+  EXPECT_DOUBLE_EQ(never["early_policy"]["early_share"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(never["accuracy"].get<double>(), never["early_policy"]["accuracy_full_clip"].get<double>());
+  // The first second alone is a worse answer than the full clip on real recordings.
+  EXPECT_LT(always["early_policy"]["accuracy_early_clip"].get<double>(), always["early_policy"]["accuracy_full_clip"].get<double>());
+}
