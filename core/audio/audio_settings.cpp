@@ -37,7 +37,7 @@ AudioSettings audio_settings_from_json(const nlohmann::json& s) {
   take(s, "sensitivity", w.sensitivity);
   take(s, "pre_roll_s", w.pre_roll_s);
   take(s, "post_onset_s", w.post_onset_s);
-  take(s, "early_clip_s", w.early_clip_s);
+  take(s, "early_clips_s", w.early_clips_s);
   take(s, "doa_early_window_s", w.doa_early_window_s);
   w.onset.sample_rate = w.sample_rate;
   if (s.contains("onset")) {

@@ -41,7 +41,11 @@ SoundWatcher::SoundWatcher(const WatcherConfig& config, const MicArray& mics)
   if (!(config.doa_early_window_s >= 0.005 && config.doa_early_window_s <= config.post_onset_s))
     throw AudioError("watcher: doa_early_window_s must be in [5 ms, post_onset_s]");
   if (!(config.max_gap_s > 0)) throw AudioError("watcher: max_gap_s must be positive");
-  if (!(config.early_clip_s >= 0 && config.early_clip_s <= 30)) throw AudioError("watcher: early_clip_s must be in [0, 30]");
+  for (std::size_t i = 0; i < config.early_clips_s.size(); ++i) {
+    const double t = config.early_clips_s[i];
+    if (!(t > 0 && t <= 30)) throw AudioError("watcher: early_clips_s[" + std::to_string(i) + "] must be in (0, 30]");
+    if (i > 0 && !(t > config.early_clips_s[i - 1])) throw AudioError("watcher: early_clips_s must increase");
+  }
   const double back = std::max(config.pre_roll_s, doa_back_s(config));
   const double fwd = std::max({config.post_onset_s, config.doa.window_s, config.doa_early_window_s});
   capacity_ = static_cast<std::size_t>((back + fwd + 0.5) * config.sample_rate);
@@ -144,7 +148,6 @@ std::vector<WatcherEvent> SoundWatcher::process(const AudioClip& block) {
   const std::size_t early = early_frames(config_);
   const auto post = static_cast<std::size_t>(config_.post_onset_s * config_.sample_rate);
   const auto pre = static_cast<std::size_t>(config_.pre_roll_s * config_.sample_rate);
-  const auto early_clip = static_cast<std::size_t>(config_.early_clip_s * config_.sample_rate);
   const std::size_t doa_back = doa_back_frames(config_);
   const auto full_win = static_cast<std::size_t>(config_.doa.window_s * config_.sample_rate);
   for (auto& p : pending_) {
@@ -172,19 +175,21 @@ std::vector<WatcherEvent> SoundWatcher::process(const AudioClip& block) {
       p.announced = true;
       p.sound = e;
     }
-    if (p.announced && !p.early_sent && early_clip > 0 && early_clip < post && total_ >= s0 + early_clip) {
-      // The early clip keeps the announced direction: the refined DOA comes with the full clip.
+    while (p.announced && p.early_clips_sent < config_.early_clips_s.size()) {
+      const auto after = static_cast<std::size_t>(config_.early_clips_s[p.early_clips_sent] * config_.sample_rate);
+      if (after >= post || total_ < s0 + after) break;  // the full clip covers it / not yet here
+      // An early clip keeps the announced direction: the refined DOA comes with the full clip.
       const std::size_t begin = std::max(s0 > pre ? s0 - pre : 0, ring_start_);
       CapturedClip c;
       c.t0_s = p.sound.t0_s;
       c.clip_start_s = time_of(begin);
-      c.clip = extract(begin, s0 + early_clip);
+      c.clip = extract(begin, s0 + after);
       c.azimuth_deg = p.sound.azimuth_deg;
       c.elevation_deg = p.sound.elevation_deg;
       c.confidence = p.sound.confidence;
       c.early = true;
       events.emplace_back(std::move(c));
-      p.early_sent = true;
+      ++p.early_clips_sent;
     }
   }
   while (!pending_.empty() && pending_.front().announced && total_ >= pending_.front().onset.sample + post) {

@@ -21,9 +21,10 @@ struct WatcherConfig {
   int sample_rate = 16000;
   double pre_roll_s = 1.0;           // clip starts this long before the onset
   double post_onset_s = 2.5;         // and ends this long after it (≥ 2 s)
-  // An early clip (pre-roll + this much after the onset) comes first, so the classifier can
-  // decide before the full clip has arrived; 0 (or ≥ post_onset_s): none.
-  double early_clip_s = 1.0;
+  // Early clips (pre-roll + each of these after the onset, increasing) come first, so the
+  // classifier can decide before the full clip has arrived; points ≥ post_onset_s are covered by
+  // the full clip. Empty: the full clip only.
+  std::vector<double> early_clips_s = {1.0, 1.5, 2.0};
   double doa_early_window_s = 0.015; // LoudSound localises on this much audio after the onset
   double sensitivity = 0.5;          // 0..1, applied onto `onset` (see apply_sensitivity)
   double max_gap_s = 0.05;           // larger timestamp jumps restart the stream
@@ -48,7 +49,7 @@ struct CapturedClip {
   double azimuth_deg = 0;
   double elevation_deg = 0;
   double confidence = 0;
-  bool early = false;  // the early clip (early_clip_s after the onset); the full one follows
+  bool early = false;  // an early clip (one of early_clips_s after the onset); the full one follows
 };
 
 using WatcherEvent = std::variant<LoudSound, CapturedClip>;
@@ -71,7 +72,7 @@ class SoundWatcher {
   struct Pending {
     Onset onset;
     bool announced = false;
-    bool early_sent = false;
+    std::size_t early_clips_sent = 0;  // of config.early_clips_s
     LoudSound sound;  // as announced
   };
   double time_of(std::size_t sample) const { return origin_time_s_ + static_cast<double>(sample) / config_.sample_rate; }

@@ -127,6 +127,7 @@ constexpr RetiredKey kRetiredKeys[] = {
     {"detector.capture_offset_deg", "use kinematics.head_turn.capture_offset_deg instead"},
     {"detector.camera", "use sim.camera instead (NAO's own frames carry their field of view)"},
     {"sim.sample_rate", "use audio.sample_rate instead"},
+    {"audio.early_clip_s", "use audio.early_clips_s instead (a list of decision points, e.g. [1.0, 1.5, 2.0]; [] = none)"},
     {"robot.naoqi.connect_timeout_s", "remove it: it never had an effect (startle waits for the bridge as long as it runs)"},
 };
 

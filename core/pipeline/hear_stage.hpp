@@ -1,6 +1,6 @@
-// Hear: waits for the trial's captured clip and classifies it. The hearing first delivers an
-// early clip (the first second after the onset): when the classifier is sure of it the trial
-// decides at once, otherwise it waits for the full clip (watcher.post_onset_s) and decides on that.
+// Hear: waits for the trial's captured clips and classifies them. The hearing first delivers
+// early clips (audio.early_clips_s after the onset, e.g. 1, 1.5 and 2 s): the first the classifier
+// is sure of decides at once; when none is, the full clip (watcher.post_onset_s) decides.
 #pragma once
 #include <functional>
 #include <optional>
@@ -14,7 +14,7 @@ namespace startle::pipeline {
 
 struct HearParams {
   double clip_timeout_s = 8;  // from the trial's start: no clip by then fails the trial
-  // The early clip decides when its most likely class has at least this probability (> 1: never).
+  // An early clip decides when its most likely class has at least this probability (> 1: never).
   double early_min_probability = 0.8;
 };
 

@@ -43,7 +43,7 @@ class TrialContext {
   bool aborted() const { return aborted_; }
   std::string abort_reason() const;
 
-  // The hearing's clips for this trial's onset: an early one, then the full one.
+  // The hearing's clips for this trial's onset: the early ones, then the full one.
   void add_clip(HearingEvent clip);
   // Waits for a clip not taken yet (until an abort or `until`) and takes the latest of them.
   std::optional<HearingEvent> take_clip(Clock::time_point until);

@@ -9,6 +9,7 @@
 
 #include "core/audio/audio_clip.hpp"
 #include "core/audio/clip_dataset.hpp"
+#include "core/util/percentile.hpp"
 #include "models/sound/eval/confusion_image.hpp"
 #include "models/sound/eval/cross_validation.hpp"
 #include "models/sound/sound_classifier.hpp"
@@ -92,17 +93,22 @@ int run_model(const EvalSoundOptions& o) {
   const auto model_file = o.model.empty() ? std::filesystem::path(startle::cli::load_command_config(o.config, o.overrides).at("sound.model").get<std::string>())
                                           : std::filesystem::path(o.model);
   const auto model = load_sound_classifier(model_file);
-  // --early-policy: each recording as the trial hears it, the early clip first and the full clip
-  // when the early one is unsure (sound.early_min_probability), with the config's clip lengths.
-  double pre_roll_s = 1, early_s = 1, full_s = 2.5, early_min = 0.8;
+  // --early-policy: each recording as the trial hears it: the early clips in turn, deciding on the
+  // first whose top class reaches sound.early_min_probability, else on the full clip; with the
+  // config's clip lengths.
+  double pre_roll_s = 1, full_s = 2.5, early_min = 0.8;
+  std::vector<double> points;  // the early clips' ends after the onset, before the full clip's
   if (o.early_policy) {
     const auto cfg = startle::cli::load_command_config(o.config, o.overrides);
     pre_roll_s = cfg.at("audio.pre_roll_s").get<double>();
-    early_s = cfg.at("audio.early_clip_s").get<double>();
     full_s = cfg.at("audio.post_onset_s").get<double>();
     early_min = cfg.at("sound.early_min_probability").get<double>();
+    for (double t : cfg.at("audio.early_clips_s").get<std::vector<double>>())
+      if (t < full_s) points.push_back(t);
   }
-  int early_taken = 0, early_right = 0, full_right = 0, policy_n = 0;
+  int early_taken = 0, full_right = 0, policy_n = 0;
+  std::vector<int> point_right(points.size(), 0), point_taken(points.size(), 0);
+  std::vector<double> decision_s;  // after the onset, per scored recording
   const auto& classes = model->class_names();
   std::vector<eval::Prediction> predictions;
   std::vector<std::pair<std::string, std::vector<float>>> uncovered;
@@ -123,19 +129,28 @@ int run_model(const EvalSoundOptions& o) {
       std::vector<float> p;
       if (o.early_policy) {
         const std::vector<float> original = c.samples;
-        c.samples = as_captured(original, 16000, pre_roll_s, early_s);
-        auto early = classify(c);
-        c.samples = as_captured(original, 16000, pre_roll_s, full_s);
-        auto full = classify(c);
-        const bool sure = early[static_cast<std::size_t>(top(early))] >= early_min && early_s > 0;
+        auto heard_until = [&](double after_s) {
+          c.samples = as_captured(original, 16000, pre_roll_s, after_s);
+          return classify(c);
+        };
+        std::vector<std::vector<float>> early;
+        for (double t : points) early.push_back(heard_until(t));
+        auto full = heard_until(full_s);
+        std::size_t decided = points.size();  // the full clip
+        for (std::size_t k = 0; k < points.size() && decided == points.size(); ++k)
+          if (early[k][static_cast<std::size_t>(top(early[k]))] >= early_min) decided = k;
         if (it != classes.end()) {
           const int truth = static_cast<int>(it - classes.begin());
           ++policy_n;
-          early_right += top(early) == truth;
+          for (std::size_t k = 0; k < points.size(); ++k) point_right[k] += top(early[k]) == truth;
           full_right += top(full) == truth;
-          early_taken += sure;
+          if (decided < points.size()) {
+            ++early_taken;
+            ++point_taken[decided];
+          }
+          decision_s.push_back(decided < points.size() ? points[decided] : full_s);
         }
-        p = sure ? std::move(early) : std::move(full);
+        p = decided < points.size() ? std::move(early[decided]) : std::move(full);
       } else {
         p = classify(c);
       }
@@ -154,11 +169,18 @@ int run_model(const EvalSoundOptions& o) {
   j["classes"] = classes;
   j["not_covered"] = not_covered_json(classes, uncovered);
   j["background_max_prob"] = eval::distribution_json(background_max);
-  if (o.early_policy && policy_n > 0)
-    j["early_policy"] = {{"early_clip_s", early_s}, {"full_clip_s", full_s}, {"early_min_probability", early_min},
-                         {"accuracy_early_clip", static_cast<double>(early_right) / policy_n},
+  if (o.early_policy && policy_n > 0) {
+    nlohmann::json per_point = nlohmann::json::array();
+    for (std::size_t k = 0; k < points.size(); ++k)
+      per_point.push_back({{"after_s", points[k]}, {"accuracy", static_cast<double>(point_right[k]) / policy_n},
+                           {"decided_share", static_cast<double>(point_taken[k]) / policy_n}});
+    j["early_policy"] = {{"early_clips_s", points}, {"full_clip_s", full_s}, {"early_min_probability", early_min},
+                         {"accuracy_early_clip", points.empty() ? nlohmann::json(nullptr) : nlohmann::json(per_point[0]["accuracy"])},
                          {"accuracy_full_clip", static_cast<double>(full_right) / policy_n},
-                         {"early_share", static_cast<double>(early_taken) / policy_n}, {"n", policy_n}};
+                         {"early_share", static_cast<double>(early_taken) / policy_n},
+                         {"decision_after_onset_s_median", startle::interpolated_percentile(decision_s, 0.5)},
+                         {"points", per_point}, {"n", policy_n}};
+  }
   j["skipped"] = skipped.size();
   j["skipped_files"] = skipped;
   if (!o.png.empty()) eval::write_confusion_png(metrics, o.png);
@@ -178,8 +200,8 @@ startle::cli::CommandRegistration registration{{"eval", "sound", "Evaluate the s
   app.add_option("--min-recordings", o->min_recordings, "recordings a class needs to be learnt (folds)")->check(CLI::Range(1, 100000));
   app.add_option("--confusion-png", o->png, "also draw the confusion matrix into this PNG");
   app.add_flag("--early-policy", o->early_policy,
-               "score each recording as a trial hears it: the early clip (audio.early_clip_s after its onset), or the full "
-               "clip (audio.post_onset_s) when the early one's top class is below sound.early_min_probability");
+               "score each recording as a trial hears it: the first early clip (audio.early_clips_s after its onset) whose top "
+               "class reaches sound.early_min_probability, else the full clip (audio.post_onset_s)");
   app.add_option("--option", o->train_options, "training option for the folds, KEY.PATH=VALUE (e.g. augment.pitch_probability=0); repeatable");
   app.add_option("--jobs", o->jobs, "folds trained at once, one thread each (same result for any value)")->check(CLI::Range(1, 64));
   startle::cli::add_json_flag(app, o->json);

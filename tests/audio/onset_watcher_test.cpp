@@ -187,6 +187,7 @@ TEST(OnsetDetector, RefractoryAndBadConfig) {
 TEST(SoundWatcher, LoudSoundThenCapturedClip) {
   const MicArray mics = MicArray::nao_default();
   WatcherConfig cfg;
+  cfg.early_clips_s = {1.0, 1.5, 2.5, 3.0};  // the last two are the full clip's (post_onset_s 2.5)
   SoundWatcher w(cfg, mics);
   const std::size_t onset = 40000;
   auto mono = noise(16000 * 6, db_to_amp(-25), 11);
@@ -218,20 +219,24 @@ TEST(SoundWatcher, LoudSoundThenCapturedClip) {
   EXPECT_GT(loud[0].level_dbfs, -35);
   // Announced within 30 ms of the onset (data time, 10 ms blocks).
   EXPECT_LE(static_cast<double>(loud_block_end) - onset, 0.03 * 16000);
-  // First the early clip (early_clip_s after the onset: the classifier can decide on it), as soon
-  // as its audio is in, with the announced direction; then the full clip.
-  ASSERT_EQ(clips.size(), 2u);
-  const CapturedClip& e = clips[0];
-  EXPECT_TRUE(e.early);
-  EXPECT_NEAR(e.t0_s, loud[0].t0_s, 1e-12);
-  EXPECT_NEAR(e.clip.duration_s(), cfg.pre_roll_s + cfg.early_clip_s, 1e-3);
-  EXPECT_NEAR(e.t0_s - e.clip_start_s, cfg.pre_roll_s, 1e-9);
-  EXPECT_EQ(e.azimuth_deg, loud[0].azimuth_deg);
-  EXPECT_LE(static_cast<double>(clip_block_end[0]) - onset, cfg.early_clip_s * 16000 + 160);
-  EXPECT_GE(static_cast<double>(clip_block_end[0]) - onset, cfg.early_clip_s * 16000);
-  const CapturedClip& c = clips[1];
+  // First the early clips (each early_clips_s point after the onset: the classifier can decide on
+  // it), each as soon as its audio is in, with the announced direction; then the full clip.
+  ASSERT_EQ(clips.size(), 3u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const CapturedClip& e = clips[k];
+    const double after = cfg.early_clips_s[k];
+    EXPECT_TRUE(e.early) << k;
+    EXPECT_NEAR(e.t0_s, loud[0].t0_s, 1e-12);
+    EXPECT_NEAR(e.clip.duration_s(), cfg.pre_roll_s + after, 1e-3) << k;
+    EXPECT_NEAR(e.t0_s - e.clip_start_s, cfg.pre_roll_s, 1e-9);
+    EXPECT_EQ(e.azimuth_deg, loud[0].azimuth_deg);
+    EXPECT_LE(static_cast<double>(clip_block_end[k]) - onset, after * 16000 + 160) << k;
+    EXPECT_GE(static_cast<double>(clip_block_end[k]) - onset, after * 16000) << k;
+  }
+  const CapturedClip& e = clips[1];
+  const CapturedClip& c = clips[2];
   EXPECT_FALSE(c.early);
-  EXPECT_GE(static_cast<double>(clip_block_end[1]) - onset, cfg.post_onset_s * 16000);
+  EXPECT_GE(static_cast<double>(clip_block_end[2]) - onset, cfg.post_onset_s * 16000);
   // The early clip is the full clip's beginning.
   for (std::size_t i = 0; i < e.clip.frames(); i += 997) ASSERT_EQ(e.clip.channels[1][i], c.clip.channels[1][i]) << i;
   EXPECT_EQ(c.clip.channel_count(), 4u);
@@ -242,8 +247,8 @@ TEST(SoundWatcher, LoudSoundThenCapturedClip) {
   const auto first = static_cast<std::size_t>(std::lround((c.clip_start_s - t_start) * 16000));
   EXPECT_EQ(c.clip.channels[2][0], four.channels[2][first]);
 
-  // early_clip_s = 0: the full clip only.
-  cfg.early_clip_s = 0;
+  // No early clips: the full clip only.
+  cfg.early_clips_s.clear();
   SoundWatcher only_full(cfg, mics);
   int n_clips = 0;
   for (std::size_t s = 0; s < four.frames(); s += 1600) {
@@ -257,6 +262,11 @@ TEST(SoundWatcher, LoudSoundThenCapturedClip) {
       }
   }
   EXPECT_EQ(n_clips, 1);
+  // Decision points must lie after the onset and increase.
+  cfg.early_clips_s = {1.5, 1.0};
+  EXPECT_THROW(SoundWatcher(cfg, mics), AudioError);
+  cfg.early_clips_s = {0.0};
+  EXPECT_THROW(SoundWatcher(cfg, mics), AudioError);
 }
 
 namespace {

@@ -31,6 +31,7 @@ const std::vector<Retired> kRetired = {
     {"detector.capture_offset_deg", "15", "kinematics.head_turn.capture_offset_deg"},
     {"detector.camera.hfov_deg", "60", "sim.camera"},
     {"sim.sample_rate", "16000", "audio.sample_rate"},
+    {"audio.early_clip_s", "1.0", "audio.early_clips_s"},
     {"robot.naoqi.connect_timeout_s", "30", "never had an effect"},
 };
 
@@ -170,7 +171,7 @@ TEST(ConfigSections, DetectorSoundAndFusionFilesComeFromTheirSections) {
   EXPECT_NE(bench_sound.err.find("missing-sound.bin"), std::string::npos) << bench_sound.err;
 }
 
-// sound.early_min_probability and audio.early_clip_s decide which clip names the sound; `eval sound
+// sound.early_min_probability and audio.early_clips_s decide which clip names the sound; `eval sound
 // --early-policy` scores real recordings the way a trial hears them. Early always (threshold 0):
 // every answer is the early clip's; no early clip: every answer is the full clip's.
 TEST(ConfigSections, TheEarlyDecisionSettingsChooseWhichClipNamesTheSound) {
@@ -186,10 +187,15 @@ TEST(ConfigSections, TheEarlyDecisionSettingsChooseWhichClipNamesTheSound) {
   };
   const json always = policy({"sound.early_min_probability=0"});
   EXPECT_DOUBLE_EQ(always["early_policy"]["early_share"].get<double>(), 1.0);
+  // Threshold 0: the first decision point always decides, at its time after the onset.
+  const json first_point = always["early_policy"]["points"].at(0);
+  EXPECT_DOUBLE_EQ(first_point["decided_share"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(always["early_policy"]["decision_after_onset_s_median"].get<double>(), first_point["after_s"].get<double>());
   EXPECT_DOUBLE_EQ(always["accuracy"].get<double>(), always["early_policy"]["accuracy_early_clip"].get<double>());
-  const json never = policy({"audio.early_clip_s=0"});
+  const json never = policy({"audio.early_clips_s=[]"});
   EXPECT_DOUBLE_EQ(never["early_policy"]["early_share"].get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(never["accuracy"].get<double>(), never["early_policy"]["accuracy_full_clip"].get<double>());
+  EXPECT_DOUBLE_EQ(never["early_policy"]["decision_after_onset_s_median"].get<double>(), never["early_policy"]["full_clip_s"].get<double>());
   // The first second alone is a worse answer than the full clip on real recordings.
   EXPECT_LT(always["early_policy"]["accuracy_early_clip"].get<double>(), always["early_policy"]["accuracy_full_clip"].get<double>());
 }

@@ -123,7 +123,7 @@ TEST(BenchTrialCommand, ReportsVerdictTimeAndAccuracyAgainstABaselineConfig) {
   const std::filesystem::path sidecar = cfg.at("detector.model").get<std::string>();
   STARTLE_REQUIRE_PATH(sidecar.parent_path() / "nanodet.onnx");
   const auto r = test::run_startle({"bench", "trial", "--n", "1", "--scenario", "dog_bark", "--baseline-set",
-                                    "audio.early_clip_s=0", "--json"});
+                                    "audio.early_clips_s=[]", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = r.last_json();
   for (const char* k : {"onset_to_first_command_ms", "onset_to_verdict_ms", "verdict_accuracy", "early_decision_share",

@@ -242,6 +242,34 @@ TEST(Hear, ASureEarlyClipDecidesWithoutWaitingForTheFullOne) {
   EXPECT_NEAR(h->clip.clip.duration_s(), 2.0, 1e-9);
 }
 
+// Several decision points: an unsure first clip waits for the next early one, which decides when
+// sure, without the full clip; a clip already overtaken by a longer one is not classified.
+TEST(Hear, AnUnsureEarlyClipWaitsForTheNextEarlyOne) {
+  HearRig r;
+  ScriptedClassifier c({{0.6f, 0.4f}, {0.1f, 0.9f}});
+  r.trial->add_clip(r.clip(true, 2.0));
+  std::thread later([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    r.trial->add_clip(r.clip(true, 2.5));
+  });
+  const auto h = hear(c, *r.guard, {5.0, 0.8});
+  later.join();
+  ASSERT_TRUE(h);
+  EXPECT_TRUE(h->early);
+  EXPECT_EQ(h->top_class(), "door_knock");  // the second early clip's answer
+  EXPECT_EQ(h->clips_classified, 2);
+  EXPECT_NEAR(h->clip.clip.duration_s(), 2.5, 1e-9);
+
+  HearRig r2;
+  ScriptedClassifier c2({{0.1f, 0.9f}});
+  r2.trial->add_clip(r2.clip(true, 2.0));
+  r2.trial->add_clip(r2.clip(true, 2.5));
+  const auto h2 = hear(c2, *r2.guard, {5.0, 0.8});
+  ASSERT_TRUE(h2);
+  EXPECT_EQ(c2.calls(), 1);
+  EXPECT_NEAR(h2->clip.clip.duration_s(), 2.5, 1e-9);
+}
+
 TEST(Hear, AnUnsureEarlyClipWaitsForTheFullClip) {
   HearRig r;
   ScriptedClassifier c({{0.6f, 0.4f}, {0.1f, 0.9f}});
