@@ -50,26 +50,40 @@ double average_precision(const std::vector<LabelledBox>& truth, const std::vecto
   return sum / 101.0;
 }
 
-DetectionMetrics evaluate_detections(const std::vector<LabelledBox>& truth, const std::vector<LabelledBox>& detections) {
+DetectionMetrics evaluate_detections(const std::vector<LabelledBox>& truth, const std::vector<LabelledBox>& detections,
+                                     const LabelsClass& labels_class, int image_count) {
+  const auto scored = [&](const LabelledBox& b, const std::string& c) { return b.label == c && (!labels_class || labels_class(b.image, c)); };
   std::set<std::string> classes;
-  for (const auto& t : truth) classes.insert(t.label);
+  for (const auto& t : truth)
+    if (scored(t, t.label)) classes.insert(t.label);
+  std::set<int> seen_images;
+  for (const auto* boxes : {&truth, &detections})
+    for (const auto& b : *boxes) seen_images.insert(b.image);
   DetectionMetrics m;
   m.classes = static_cast<int>(classes.size());
   if (classes.empty()) return m;
   for (const auto& c : classes) {
     std::vector<LabelledBox> t, d;
     for (const auto& b : truth)
-      if (b.label == c) t.push_back(b);
+      if (scored(b, c)) t.push_back(b);
     for (const auto& b : detections)
-      if (b.label == c) d.push_back(b);
+      if (scored(b, c)) d.push_back(b);
+    ClassMetrics& r = m.per_class[c];
+    r.n = static_cast<int>(t.size());
+    if (image_count > 0) {
+      for (int i = 0; i < image_count; ++i) r.images += !labels_class || labels_class(i, c);
+    } else {
+      for (int i : seen_images) r.images += !labels_class || labels_class(i, c);
+    }
     double sum = 0;
     for (int k = 0; k < 10; ++k) {
       const double ap = average_precision(t, d, 0.5 + 0.05 * k);
-      if (k == 0) m.ap50[c] = ap;
+      if (k == 0) r.ap50 = ap;
       sum += ap;
     }
-    m.map50 += m.ap50[c];
-    m.map50_95 += sum / 10;
+    r.ap50_95 = sum / 10;
+    m.map50 += r.ap50;
+    m.map50_95 += r.ap50_95;
   }
   m.map50 /= classes.size();
   m.map50_95 /= classes.size();

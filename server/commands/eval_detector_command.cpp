@@ -1,5 +1,7 @@
-// `startle eval detector --model SIDECAR.json --images DIR --labels DIR [--json]`: COCO-style
-// mAP50 and mAP50-95 of a detector on a YOLO-labelled image folder, plus median ms per image.
+// `startle eval detector --model SIDECAR.json --images DIR --labels DIR [--metadata CSV] [--json]`:
+// COCO-style mAP50 and mAP50-95 of a detector on a YOLO-labelled image folder, per class and
+// overall, plus median ms per image. With --metadata a class is scored only on the images whose
+// `labelled_classes` name it (datasets whose sources label some classes only).
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -10,6 +12,7 @@
 #include <stdexcept>
 
 #include "models/detector/detection_eval.hpp"
+#include "models/detector/labelled_classes.hpp"
 #include "models/detector/opencv_detector.hpp"
 #include "models/detector/yolo_labels.hpp"
 #include "core/util/logging.hpp"
@@ -21,7 +24,7 @@ namespace {
 
 struct EvalOptions {
   startle::cli::DetectorModelOptions model;
-  std::string images, labels, label_classes;
+  std::string images, labels, label_classes, metadata;
   double confidence = 0.001;  // COCO evaluates nearly every box
   bool json = false;
 };
@@ -55,6 +58,12 @@ int run_eval(const EvalOptions& o) {
 
   const auto images = detector::list_images(o.images);
   if (images.empty()) throw std::runtime_error("no images in " + o.images);
+  // Per image, the classes it labels (all of them without --metadata).
+  std::vector<std::set<std::string>> labelled(images.size(), truth_set);
+  if (!o.metadata.empty()) {
+    const auto meta = detector::read_labelled_classes(o.metadata, truth_names);
+    for (std::size_t i = 0; i < images.size(); ++i) labelled[i] = meta.of(images[i]);
+  }
   const auto det = detector::make_detector(spec);
   std::vector<detector::LabelledBox> truth, found;
   std::vector<double> ms;
@@ -74,10 +83,18 @@ int run_eval(const EvalOptions& o) {
       if (truth_set.count(name)) found.push_back({id, name, d.box, d.confidence});
     }
   }
-  const auto m = detector::evaluate_detections(truth, found);
-  for (const auto& [cls, ap] : m.ap50) spdlog::info("AP50 {}: {:.4f}", cls, ap);
+  const auto m = detector::evaluate_detections(
+      truth, found, [&](int image, const std::string& cls) { return labelled[static_cast<std::size_t>(image)].count(cls) > 0; },
+      static_cast<int>(images.size()));
+  nlohmann::json per_class = nlohmann::json::object();
+  for (const auto& [cls, c] : m.per_class) {
+    spdlog::info("AP50 {}: {:.4f} ({} boxes on {} images)", cls, c.ap50, c.n, c.images);
+    per_class[cls] = {{"ap50", c.ap50}, {"ap50_95", c.ap50_95}, {"n", c.n}, {"images", c.images}};
+  }
   spdlog::info("{} images, {} labelled boxes, {} detections kept for {} classes", images.size(), truth.size(), found.size(), m.classes);
-  cli::print_result({{"map50", m.map50}, {"map50_95", m.map50_95}, {"ms_per_image_median", median(ms)}}, o.json);
+  cli::print_result({{"map50", m.map50}, {"map50_95", m.map50_95}, {"per_class", per_class}, {"images", images.size()},
+                     {"ms_per_image_median", median(ms)}},
+                    o.json);
   return 0;
 }
 
@@ -89,6 +106,8 @@ const startle::cli::CommandRegistration registration{
        app.add_option("--images", o->images, "folder of images")->required();
        app.add_option("--labels", o->labels, "folder of YOLO label files <image stem>.txt")->required();
        app.add_option("--label-classes", o->label_classes, "class names of the label ids (default: classes.txt beside/above --labels, else the model's)");
+       app.add_option("--metadata", o->metadata, "metadata.csv with 'file' and 'labelled_classes' (e.g. door+window): score a class only on images that label it")
+           ->check(CLI::ExistingFile);
        app.add_option("--conf", o->confidence, "confidence threshold for the ranked detections (default 0.001)")->check(CLI::Range(0.0, 1.0));
        startle::cli::add_json_flag(app, o->json);
        return [o] { return run_eval(*o); };

@@ -85,10 +85,35 @@ TEST(DetectorCommands, EvalOnCraftedLabelsHasKnownScores) {
                               (dir / "images").string(), "--labels", (dir / "labels").string(), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = r.last_json();
-  EXPECT_EQ(j.size(), 3u);
+  EXPECT_EQ(j.size(), 5u);
   EXPECT_NEAR(j.at("map50").get<double>(), n / (n + 1), 1e-9);
   EXPECT_NEAR(j.at("map50_95").get<double>(), n / (n + 1), 1e-9);
   EXPECT_GT(j.at("ms_per_image_median").get<double>(), 0);
+  // Per class: the door nobody can find scores 0 with its one box; each class found scores 1.
+  EXPECT_DOUBLE_EQ(j.at("per_class").at("door").at("ap50").get<double>(), 0.0);
+  EXPECT_EQ(j.at("per_class").at("door").at("n").get<int>(), 1);
+  for (const auto& cls : seen) EXPECT_DOUBLE_EQ(j.at("per_class").at(cls).at("ap50").get<double>(), 1.0) << cls;
+
+  // --metadata: the photo's source labels no doors, so its door box says nothing and is not scored.
+  auto eval_with = [&](const std::string& metadata) {
+    const auto csv = dir / "metadata.csv";
+    std::ofstream(csv) << metadata;
+    return run_startle({"eval", "detector", "--model", (yolov5n() / "yolov5n_320.onnx").string(), "--format", "yolov5",
+                        "--classes", (yolov5n() / "classes.txt").string(), "--size", "320", "--images", (dir / "images").string(),
+                        "--labels", (dir / "labels").string(), "--metadata", csv.string(), "--json"});
+  };
+  const auto masked = eval_with("file,labelled_classes\nimages/person.jpg,person+dog+horse+sheep\n");
+  ASSERT_EQ(masked.exit_code, 0) << masked.err;
+  EXPECT_NEAR(masked.last_json().at("map50").get<double>(), 1.0, 1e-9);
+  EXPECT_FALSE(masked.last_json().at("per_class").contains("door"));
+  // A class the labels do not know, or an image without a row, is refused naming the file and line.
+  const auto unknown = eval_with("file,labelled_classes\nimages/person.jpg,person+cat\n");
+  EXPECT_NE(unknown.exit_code, 0);
+  EXPECT_NE(unknown.err.find("metadata.csv:2"), std::string::npos) << unknown.err;
+  EXPECT_NE(unknown.err.find("'cat'"), std::string::npos) << unknown.err;
+  const auto missing = eval_with("file,labelled_classes\nimages/other.jpg,person\n");
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.err.find("person.jpg"), std::string::npos) << missing.err;
 }
 
 TEST(DetectorCommands, BenchReportsMedian) {
