@@ -17,7 +17,8 @@ int main(int argc, char** argv) {
   const std::map<std::string, std::string> group_help = {
       {"eval", "Evaluate a component and print its scores"},
       {"bench", "Benchmark a component (medians over repeated runs)"},
-      {"train", "Train a model from data"}};
+      {"train", "Train a model from data"},
+      {"import", "Import data from other formats (motion capture)"}};
   CommandRunner chosen;
   CLI::App* serve_app = nullptr;
   CommandRunner serve_runner;
