@@ -215,6 +215,6 @@ TEST(NoiseSuppressor, TheWatcherWithItOnStillTimesOnsetsToTheSample) {
     ASSERT_EQ(loud.size(), 1u) << "suppressor " << enabled;
     EXPECT_NEAR(loud[0].t0_s, 10.0 + onset / 16000.0, 0.003) << "suppressor " << enabled;
     EXPECT_LT(azimuth_error_deg(loud[0].azimuth_deg, -50), 10.0) << "suppressor " << enabled;
-    EXPECT_EQ(clips, 2);
+    EXPECT_EQ(clips, static_cast<int>(cfg.early_clips_s.size()) + 1);  // each early clip, then the full one
   }
 }

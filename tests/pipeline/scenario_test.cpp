@@ -132,8 +132,11 @@ TEST(BenchTrialCommand, ReportsVerdictTimeAndAccuracyAgainstABaselineConfig) {
   EXPECT_EQ(j["completed"], 1);
   EXPECT_EQ(j["verdict_accuracy"], 1.0);
   EXPECT_EQ(j["early_decision_share"], 1.0);
-  EXPECT_LT(j["onset_to_verdict_ms"].get<double>(), 2500.0);
   EXPECT_EQ(j["baseline"]["early_decision_share"], 0.0);
   EXPECT_EQ(j["baseline"]["verdict_accuracy"], 1.0);
   EXPECT_GE(j["baseline"]["onset_to_verdict_ms"].get<double>(), 2500.0);
+  // Compared in one run (machine load moves both alike): deciding on the first second is sooner,
+  // by at least most of the 1.5 s the baseline waits for.
+  EXPECT_LT(j["onset_to_verdict_ratio"].get<double>(), 1.0);
+  EXPECT_GT(j["baseline"]["onset_to_verdict_ms"].get<double>() - j["onset_to_verdict_ms"].get<double>(), 1000.0);
 }
