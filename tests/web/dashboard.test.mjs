@@ -94,7 +94,12 @@ function checkAgainstRecord(shown, record, where) {
     assert(view.image === 'loaded', `${where}: view ${d.data.view} has its image`);
     assert(Number(view.boxes) === d.data.boxes.length, `${where}: view ${d.data.view} draws ${view.boxes} boxes = ${d.data.boxes.length} stored`);
   }
-  assert(shown.views.reduce((a, x) => a + Number(x.boxes), 0) > 0, `${where}: some boxes drawn`);
+  // Each view draws exactly its stored boxes (above). A trial whose views hold no object at all
+  // (its sound localised away from every object) draws none; that is reported, and the scenario
+  // runs together must have drawn some (checked after them).
+  const drawn = shown.views.reduce((a, x) => a + Number(x.boxes), 0);
+  if (drawn === 0) console.log(`# ${where}: no boxes in any view (sound at ${stage.loud_sound.azimuth_deg.toFixed(1)}°)`);
+  boxesDrawn += drawn;
   assert(shown.jointPlots === 10, `${where}: ten arm-joint plots`);
   assert(shown.planned === stage.motion_planned.joints.times_s.length,
     `${where}: planned keys ${shown.planned} = ${stage.motion_planned.joints.times_s.length}`);
@@ -107,6 +112,7 @@ function checkAgainstRecord(shown, record, where) {
 }
 
 let server, browser, failed = false;
+let boxesDrawn = 0;  // over every trial checked against its record
 try {
   server = await startServer({ extraArgs: ['--set', `server.operator_token=${TOKEN}`] });
   const health = (await api(server, '/api/health')).json;
@@ -222,6 +228,8 @@ async function runScenarios(page, server, sessionId) {
     trials[name] = record;
     previous = id;
   }
+
+  assert(boxesDrawn > 0, `the scenario runs drew boxes (${boxesDrawn})`);
 
   // --- history: filters, then the stored trial replayed on its own page ---
   await page.waitForFunction((n) => document.querySelectorAll('#history tbody tr').length === n, scenarios.length);
