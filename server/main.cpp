@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
       {"eval", "Evaluate a component and print its scores"},
       {"bench", "Benchmark a component (medians over repeated runs)"},
       {"train", "Train a model from data"},
-      {"import", "Import data from other formats (motion capture)"}};
+      {"import", "Import data from other formats (motion capture)"},
+      {"label", "Label data for training (motion clips into fear classes)"}};
   CommandRunner chosen;
   CLI::App* serve_app = nullptr;
   CommandRunner serve_runner;

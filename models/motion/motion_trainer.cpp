@@ -88,8 +88,20 @@ MotionNetwork train_motion_network(const std::vector<MotionClip>& clips, const s
   std::vector<std::size_t> order(clips.size());
   std::iota(order.begin(), order.end(), 0);
   std::shuffle(order.begin(), order.end(), rng);
+  if (!o.clip_weights.empty() && o.clip_weights.size() != clips.size())
+    throw std::invalid_argument("train: clip_weights must have one weight per clip");
+  auto weight = [&](std::size_t i) { return o.clip_weights.empty() ? 1.0 : o.clip_weights[i]; };
+  std::size_t n_primary = 0;
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    if (!(weight(i) > 0 && weight(i) <= 1)) throw std::invalid_argument("train: clip weights must be in (0, 1]");
+    n_primary += weight(i) >= 1.0;
+  }
+  // With fewer than 3 primary clips every clip counts as primary (nothing could be held out).
+  const bool primary_only = n_primary >= 3;
+  auto is_primary = [&](std::size_t i) { return !primary_only || weight(i) >= 1.0; };
+  const std::size_t n_pool = primary_only ? n_primary : clips.size();
   const std::size_t n_val = std::clamp<std::size_t>(
-      static_cast<std::size_t>(std::lround(o.validation_fraction * clips.size())), 1, clips.size() - 2);
+      static_cast<std::size_t>(std::lround(o.validation_fraction * n_pool)), 1, n_pool - 2);
   std::vector<Eigen::MatrixXd> train_seq, val_seq;
   std::vector<std::string> val_ids;
   MotionNetwork net;
@@ -97,17 +109,22 @@ MotionNetwork train_motion_network(const std::vector<MotionClip>& clips, const s
   net.shape = o.shape;
   net.fps = o.fps;
   net.recurrent_dropout = o.recurrent_dropout;
+  std::vector<double> train_weights;
+  std::size_t primary_seen = 0;
   for (std::size_t r = 0; r < order.size(); ++r) {
     const MotionClip clip = resample_clip(clips[order[r]], o.fps);
     if (static_cast<int>(clip.frames.size()) < o.shape.window + 1)
       throw std::invalid_argument("train: clip '" + clip.id + "' is shorter than the window + 1 frame");
     Eigen::MatrixXd f = sequence_features(clip.frames);
-    if (r < n_val) {
+    const bool primary = is_primary(order[r]);
+    if (primary && primary_seen++ < n_val) {
       val_seq.push_back(std::move(f));
       val_ids.push_back(clip.id);
       continue;
     }
     train_seq.push_back(f);
+    train_weights.push_back(weight(order[r]));
+    if (!primary) continue;
     net.seed_windows.push_back(f.leftCols(o.shape.window).cast<float>());
     Eigen::Vector3d ls = Eigen::Vector3d::Zero(), rs = Eigen::Vector3d::Zero();
     for (const auto& fr : clip.frames) {
@@ -133,6 +150,12 @@ MotionNetwork train_motion_network(const std::vector<MotionClip>& clips, const s
   std::vector<Eigen::MatrixXf> xs;
   std::vector<Eigen::VectorXf> ys;
   make_windows(net, train_seq, xs, ys);
+  // Each window's clip weight (make_windows keeps sequence order, cols − window per sequence).
+  std::vector<double> window_weight;
+  for (std::size_t i = 0; i < train_seq.size(); ++i)
+    window_weight.insert(window_weight.end(), std::max<Eigen::Index>(train_seq[i].cols() - o.shape.window, 0),
+                         train_weights[i]);
+  const bool weighted = std::any_of(window_weight.begin(), window_weight.end(), [](double w) { return w < 1.0; });
   std::size_t n_val_windows = 0;
   init_parameters(o.shape, net.theta, rng);
 
@@ -144,12 +167,19 @@ MotionNetwork train_motion_network(const std::vector<MotionClip>& clips, const s
   double best_val = std::numeric_limits<double>::infinity();
   int best_epoch = 0, epoch = 0, stale = 0;
   double train_nll = 0;
-  std::vector<std::size_t> idx(xs.size());
-  std::iota(idx.begin(), idx.end(), 0);
+  std::vector<std::size_t> all(xs.size()), idx;
+  std::iota(all.begin(), all.end(), 0);
   std::normal_distribution<float> input_noise(0.0f, static_cast<float>(o.input_noise));
+  std::uniform_real_distribution<double> coin(0.0, 1.0);
   for (epoch = 1; epoch <= o.max_epochs; ++epoch) {
     adam.set_learning_rate(o.learning_rate * std::pow(o.lr_decay, epoch - 1));
-    std::shuffle(idx.begin(), idx.end(), rng);
+    // The order is shuffled in place epoch after epoch (as before weights existed, so unweighted
+    // training reproduces earlier networks bit for bit); weighted windows are then thinned.
+    std::shuffle(all.begin(), all.end(), rng);
+    idx = all;
+    if (weighted)
+      idx.erase(std::remove_if(idx.begin(), idx.end(), [&](std::size_t i) { return coin(rng) >= window_weight[i]; }),
+                idx.end());
     double epoch_loss = 0;
     for (std::size_t start = 0; start < idx.size(); start += static_cast<std::size_t>(o.batch)) {
       const int B = static_cast<int>(std::min<std::size_t>(o.batch, idx.size() - start));
@@ -172,7 +202,7 @@ MotionNetwork train_motion_network(const std::vector<MotionClip>& clips, const s
       if (norm > o.clip_norm) grad *= static_cast<float>(o.clip_norm / norm);
       adam.step(Eigen::Map<Eigen::VectorXf>(net.theta.data(), P), grad);
     }
-    train_nll = epoch_loss / double(xs.size());
+    train_nll = epoch_loss / double(std::max<std::size_t>(idx.size(), 1));
     const double val = mean_window_nll(net, val_seq, &n_val_windows);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     if (on_epoch) on_epoch({epoch, train_nll, val, secs});

@@ -29,6 +29,12 @@ struct TrainOptions {
   // autoregressive sampling from drifting like a random walk (exposure bias).
   double input_noise = 0.1;
   double max_seconds = 0;          // wall-clock budget per class (0 = none)
+  // Per clip (parallel to `clips`; empty = all 1): a window of a clip with weight w < 1 joins
+  // each epoch with probability w, so its expected share of the gradient is w per window. Clips
+  // of weight 1 are the primary set: the validation split and the generator's seed windows come
+  // from them (when there are at least 3), so e.g. motion capture can lead and synthetic
+  // demonstrations only fill in.
+  std::vector<double> clip_weights;
 };
 
 struct EpochReport {
