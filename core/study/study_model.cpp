@@ -45,7 +45,27 @@ bool acceptable_url(const std::string& url) {
   return url.rfind("https://", 0) == 0 || url.rfind("http://", 0) == 0;
 }
 
+// Trial and survey-video ids: what the store accepts as file names.
+bool safe_id(const std::string& id) {
+  if (id.empty() || id.size() > 128 || id[0] == '.') return false;
+  return std::all_of(id.begin(), id.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' || c == '_' || c == '.';
+  });
+}
+
 }  // namespace
+
+json study_video_to_json(const StudyVideo& v) {
+  json j = {{"title", v.title}};
+  if (!v.trial.empty()) {
+    j["trial"] = v.trial;
+  } else if (!v.survey_video.empty()) {
+    j["survey_video"] = v.survey_video;
+  } else {
+    j["url"] = v.url;
+  }
+  return j;
+}
 
 bool StudyDefinition::item_required(const std::string& item_id) const {
   if (options.all_items_required) return true;
@@ -82,9 +102,16 @@ StudyDefinition parse_study_definition(const json& doc, const Instrument& instru
     for (std::size_t i = 0; i < doc["videos"].size(); ++i) {
       const auto where = "definition.videos[" + std::to_string(i) + "]";
       const auto& v = doc["videos"][i];
-      check_keys(where, v, {"title", "url"});
-      StudyVideo video{text(v, "title", where, false, 300), text(v, "url", where, true, 2000)};
-      if (!acceptable_url(video.url)) fail(where + ".url", "must be a path on this server (/…) or an http(s) URL");
+      check_keys(where, v, {"title", "url", "trial", "survey_video"});
+      const int sources = int(v.contains("url")) + int(v.contains("trial")) + int(v.contains("survey_video"));
+      if (sources != 1) fail(where, "needs exactly one of 'url', 'trial' or 'survey_video'");
+      StudyVideo video{text(v, "title", where, false, 300), text(v, "url", where, false, 2000),
+                       text(v, "trial", where, false, 128), text(v, "survey_video", where, false, 128)};
+      if (v.contains("url") && !acceptable_url(video.url))
+        fail(where + ".url", "must be a path on this server (/…) or an http(s) URL");
+      if (v.contains("trial") && !safe_id(video.trial)) fail(where + ".trial", "must be a trial id");
+      if (v.contains("survey_video") && !safe_id(video.survey_video))
+        fail(where + ".survey_video", "must be a survey video id");
       d.videos.push_back(video);
     }
   }
@@ -118,7 +145,7 @@ StudyDefinition parse_study_definition(const json& doc, const Instrument& instru
 
 json study_definition_to_json(const StudyDefinition& d) {
   json videos = json::array();
-  for (const auto& v : d.videos) videos.push_back({{"title", v.title}, {"url", v.url}});
+  for (const auto& v : d.videos) videos.push_back(study_video_to_json(v));
   json required = d.options.all_items_required ? json("all") : json(d.options.required_items);
   return {{"title", d.title},
           {"instrument", d.instrument},

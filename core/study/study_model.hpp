@@ -10,9 +10,15 @@
 
 namespace startle::study {
 
+// A video participants watch. Exactly one source: `url` (a path on this server or an http(s)
+// URL), `trial` (a stored trial's rendered video) or `survey_video` (a survey video's id). The
+// server checks at creation that a trial or survey video exists and serves video, and serves it
+// to participants through their own link (server/study).
 struct StudyVideo {
   std::string title;
-  std::string url;  // a path on this server ("/api/trials/…/video") or an http(s) URL
+  std::string url;
+  std::string trial;
+  std::string survey_video;
 };
 
 struct StudyOptions {
@@ -40,5 +46,7 @@ StudyDefinition parse_study_definition(const nlohmann::json& document, const Ins
 // The instrument id a document names (so the caller can look it up first).
 std::string study_instrument_id(const nlohmann::json& document);
 nlohmann::json study_definition_to_json(const StudyDefinition& definition);
+// {"title", and the one source: "url" | "trial" | "survey_video"}.
+nlohmann::json study_video_to_json(const StudyVideo& video);
 
 }  // namespace startle::study

@@ -102,10 +102,10 @@ ServerApp::ServerApp(const config::Config& cfg, pipeline::EventBus& bus, TrialCo
   recorder_ = std::make_unique<store::TrialRecorder>(*store_, [this] { return session_.get(); });
 
   add_api_routes(router_, *ctx_);
-  add_video_routes(router_, *ctx_, bus_, cfg);
+  auto study_options = study::study_routes_options(cfg);
+  study_options.resolve_video = add_video_routes(router_, *ctx_, bus_, cfg);
   add_motion_routes(router_, *ctx_, cfg);
-  study::add_study_routes(router_, study::study_routes_options(cfg),
-                          [this](const Request& req) { return auth_->request_ok(req); });
+  study::add_study_routes(router_, study_options, [this](const Request& req) { return auth_->request_ok(req); });
   auto static_files = std::make_shared<StaticFiles>(s.at("web_root").get<std::string>());
   router_.set_fallback([static_files](const Request& req, const RouteMatch&) { return static_files->serve(req); });
 

@@ -18,6 +18,7 @@
 #include "core/study/study_store.hpp"
 #include "core/study/token.hpp"
 #include "server/api/request_body.hpp"
+#include "server/http/file_response.hpp"
 #include "server/http/static_files.hpp"
 #include "server/study/analysis_json.hpp"
 
@@ -160,6 +161,46 @@ json study_summary(const Service& s, const st::StoredStudy& study) {
           {"completed", completed}};
 }
 
+// A study video's source; without a resolver only outside URLs can be checked (they are not).
+StudyVideoSource resolve_video(const Service& s, const st::StudyVideo& v) {
+  if (s.options.resolve_video) return s.options.resolve_video(v);
+  if (v.trial.empty() && v.survey_video.empty() && (v.url.rfind("http://", 0) == 0 || v.url.rfind("https://", 0) == 0))
+    return {true, v.url, {}, ""};
+  const std::string field = !v.trial.empty() ? "trial" : !v.survey_video.empty() ? "survey_video" : "url";
+  throw StudyVideoError(field, "this server serves no stored videos");
+}
+
+// Every video of a new study must play: 422 naming the field of the first that does not.
+void check_videos(const Service& s, const st::StudyDefinition& d) {
+  for (std::size_t i = 0; i < d.videos.size(); ++i) {
+    try {
+      resolve_video(s, d.videos[i]);
+    } catch (const StudyVideoError& e) {
+      const std::string field = "definition.videos[" + std::to_string(i) + "]." + e.field;
+      throw HttpError(http::status::unprocessable_entity, field + ": " + e.what(), {{"field", field}});
+    }
+  }
+}
+
+// What the participant page gets for each video: its own link for files this server serves.
+json participant_videos(const Service& s, const st::Participant& p, const st::StudyDefinition& d) {
+  json videos = json::array();
+  for (std::size_t i = 0; i < d.videos.size(); ++i) {
+    const auto& v = d.videos[i];
+    json j = st::study_video_to_json(v);
+    j["position"] = i;
+    try {
+      const auto source = resolve_video(s, v);
+      j["url"] = source.external ? source.url : "/api/participant/" + p.token + "/videos/" + std::to_string(i);
+    } catch (const StudyVideoError& e) {
+      j["url"] = nullptr;  // deleted since the study was made: the page says so instead of a dead player
+      j["error"] = e.what();
+    }
+    videos.push_back(std::move(j));
+  }
+  return videos;
+}
+
 // The participant's view: only their own study, items and answers.
 json participant_view(const Service& s, const st::Participant& p) {
   const auto study = s.store->study(p.study_id);
@@ -175,8 +216,7 @@ json participant_view(const Service& s, const st::Participant& p) {
   }
   json answers = json::object();
   for (const auto& a : s.store->current_answers(p.id)) answers[a.item_id] = a.value;
-  json videos = json::array();
-  for (const auto& v : study->definition.videos) videos.push_back({{"title", v.title}, {"url", v.url}});
+  const json videos = participant_videos(s, p, study->definition);
   const auto& o = study->definition.options;
   return {{"study", {{"title", study->definition.title}}},
           {"instrument", {{"id", ins.id}, {"version", ins.version}, {"title", ins.title}}},
@@ -332,6 +372,7 @@ void add_study_routes(Router& router, const StudyRoutesOptions& options, Operato
       auto it = s->instruments.find(instrument_id);
       if (it == s->instruments.end()) throw HttpError(http::status::unprocessable_entity, "no instrument '" + instrument_id + "'");
       const auto definition = st::parse_study_definition(body, it->second);
+      check_videos(*s, definition);
       const auto id = s->store->create_study(definition, it->second);
       return json_response(req, http::status::created, study_summary(*s, *s->store->study(id)));
     });
@@ -439,6 +480,26 @@ void add_study_routes(Router& router, const StudyRoutesOptions& options, Operato
   // --- participant (the token is the credential) ---
   router.add(verb::get, "/api/participant/{token}", [s](const Request& req, const RouteMatch& m) {
     return json_response(req, http::status::ok, participant_view(*s, require_participant(*s, m)));
+  });
+  // A study video the server serves, through the participant's own link (no operator token).
+  router.add(verb::get, "/api/participant/{token}/videos/{index}", [s](const Request& req, const RouteMatch& m) {
+    const auto p = require_participant(*s, m);
+    const auto study = s->store->study(p.study_id);
+    if (!study) throw HttpError(http::status::not_found, "unknown participant link");
+    const std::string& text = m.params.at("index");
+    const auto& videos = study->definition.videos;
+    std::size_t i = 0;
+    if (text.empty() || text.size() > 3 || !std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }) ||
+        (i = std::stoul(text)) >= videos.size())
+      throw HttpError(http::status::not_found, "no video " + text + " in this study");
+    StudyVideoSource source;
+    try {
+      source = resolve_video(*s, videos[i]);
+    } catch (const StudyVideoError& e) {
+      throw HttpError(http::status::not_found, e.what(), {{"position", i}});
+    }
+    if (source.external) throw HttpError(http::status::not_found, "this video is served by its own URL", {{"url", source.url}});
+    return file_response(req, source.file, source.mime, "private, max-age=3600");
   });
   router.add(verb::post, "/api/participant/{token}/consent", [s](const Request& req, const RouteMatch& m) {
     return guarded([&] {

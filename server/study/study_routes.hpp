@@ -8,6 +8,7 @@
 
 #include "core/config/config_loader.hpp"
 #include "server/http/router.hpp"
+#include "server/study/study_video_source.hpp"
 
 namespace startle::server::study {
 
@@ -16,6 +17,9 @@ struct StudyRoutesOptions {
   std::filesystem::path instrument_dir;  // config/instruments
   std::filesystem::path web_dir;         // web/study
   std::size_t max_participants_per_request = 500;
+  // How a study's videos are found (trial / survey videos); unset: only outside http(s) URLs
+  // are accepted, since nothing on this server can be checked.
+  StudyVideoResolver resolve_video;
 };
 
 // From the `study` and `server` config sections.
@@ -29,7 +33,9 @@ using OperatorCheck = std::function<bool(const Request&)>;
 // no request is the operator's (operator endpoints answer 401).
 OperatorCheck bearer_token_check(const config::Config& cfg);
 
-// Registers every /api/instruments, /api/studies, /api/participant and /study/ route.
+// Registers every /api/instruments, /api/studies, /api/participant and /study/ route. A study's
+// videos are checked at creation (422 naming `definition.videos[i].<source>` when one plays
+// nothing) and served to participants at /api/participant/{token}/videos/{i} (Range, ETag).
 void add_study_routes(Router& router, const StudyRoutesOptions& options, OperatorCheck is_operator);
 
 }  // namespace startle::server::study

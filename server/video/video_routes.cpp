@@ -7,6 +7,7 @@
 #include "core/video/video_jobs.hpp"
 #include "server/api/request_body.hpp"
 #include "server/http/file_response.hpp"
+#include "server/video/study_video_resolver.hpp"
 #include "server/video/video_config.hpp"
 
 namespace startle::server {
@@ -70,7 +71,7 @@ std::vector<std::string> string_list(const json& body, const std::string& key, b
 
 }  // namespace
 
-void add_video_routes(Router& r, ApiContext& ctx, pipeline::EventBus& bus, const config::Config& cfg) {
+study::StudyVideoResolver add_video_routes(Router& r, ApiContext& ctx, pipeline::EventBus& bus, const config::Config& cfg) {
   using V = http::verb;
   auto service = std::make_shared<VideoService>(ctx.store, video_settings(cfg), bus);
 
@@ -134,6 +135,10 @@ void add_video_routes(Router& r, ApiContext& ctx, pipeline::EventBus& bus, const
     return file_response(req, service->jobs.survey_file(id), video::video_mime(service->jobs.params().encoder.format),
                          "private, max-age=86400");
   });
+
+  return [service, &store = ctx.store](const startle::study::StudyVideo& v) {
+    return resolve_study_video(v, store, service->jobs);
+  };
 }
 
 }  // namespace startle::server

@@ -28,7 +28,9 @@
 namespace startle::server {
 // The motion and video routes need the learned models and OpenCV/ffmpeg, which these targets
 // do not build; ServerApp's other wiring is used as it is.
-void add_video_routes(Router&, ApiContext&, pipeline::EventBus&, const config::Config&) {}
+// Without the video worker no study video resolves to a file: studies naming a trial or a
+// survey video are refused with 422, as on a server whose videos are off.
+study::StudyVideoResolver add_video_routes(Router&, ApiContext&, pipeline::EventBus&, const config::Config&) { return {}; }
 void add_motion_routes(Router&, ApiContext&, const config::Config&) {}
 }  // namespace startle::server
 

@@ -73,10 +73,14 @@ std::uint64_t stored_seed(const HttpClient& c, const std::string& id) {
 TEST(Seeds, ThreeRandomRunsAcrossARestartStoreThreeSeedsAndAStoredSeedReplaysExactly) {
   STARTLE_REQUIRE_FEAR_MODULE();
   RealSite site("seeds");
+  // Four whole trials with random seeds: a long generated motion on a loaded sanitizer build once
+  // ran past the default 40 s trial timeout while the arms finished. This test is about seeds, so
+  // it allows more; the timeout itself is tested in the pipeline tests.
+  const std::vector<std::string> args = site.args({"--set", "pipeline.trial_timeout_s=120"});
   TrialRun first, second, third, replay;
   std::uint64_t s1 = 0, s2 = 0, s3 = 0;
   {
-    ServerProcess p(site.dir, site.args());
+    ServerProcess p(site.dir, args);
     HttpClient c(p.host(), p.port());
     auto ws = subscribe_trials(p);
     first = run_once(c, *ws, site.token(), nullptr);
@@ -87,7 +91,7 @@ TEST(Seeds, ThreeRandomRunsAcrossARestartStoreThreeSeedsAndAStoredSeedReplaysExa
     EXPECT_EQ(p.kill(SIGTERM), 0);
   }
   {
-    ServerProcess p(site.dir, site.args());
+    ServerProcess p(site.dir, args);
     HttpClient c(p.host(), p.port());
     auto ws = subscribe_trials(p);
     third = run_once(c, *ws, site.token(), nullptr);

@@ -58,9 +58,12 @@ $('login').addEventListener('submit', (e) => {
 
 $('create').addEventListener('submit', async (e) => {
   e.preventDefault();
+  // "title | trial:<id>", "title | survey:<id>" or "title | URL"; the server checks each plays.
   const videos = $('videos').value.split('\n').map((l) => l.trim()).filter(Boolean).map((l) => {
-    const [title, url] = l.includes('|') ? l.split('|').map((x) => x.trim()) : ['', l];
-    return { title, url };
+    const [title, source] = l.includes('|') ? l.split('|').map((x) => x.trim()) : ['', l];
+    if (source.startsWith('trial:')) return { title, trial: source.slice(6).trim() };
+    if (source.startsWith('survey:')) return { title, survey_video: source.slice(7).trim() };
+    return { title, url: source };
   });
   const body = {
     title: $('study-title').value.trim(),

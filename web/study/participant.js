@@ -59,9 +59,11 @@ function renderVideos() {
   box.replaceChildren();
   $('videos-card').classList.toggle('hidden', view.videos.length === 0);
   view.videos.forEach((v, i) => {
+    // A stored video deleted since the study was made has no url: say so, not a dead player.
     box.append(el('div', { class: 'video' },
       el('h3', {}, v.title || `Video ${i + 1}`),
-      el('video', { src: v.url, controls: true, preload: 'metadata', playsinline: true })));
+      v.url ? el('video', { src: v.url, controls: true, preload: 'metadata', playsinline: true })
+        : el('p', { class: 'error' }, 'This video is not available. Please tell the experimenter.')));
   });
 }
 
