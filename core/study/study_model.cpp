@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <set>
 
+#include "core/store/store.hpp"  // trial and survey-video ids are store names
+
 namespace startle::study {
 namespace {
 
@@ -43,14 +45,6 @@ bool acceptable_url(const std::string& url) {
     if (static_cast<unsigned char>(c) < 0x21 || c == '"' || c == '<' || c == '>' || c == '\\') return false;
   if (url[0] == '/') return url.size() < 2 || url[1] != '/';  // same-origin path, not //host
   return url.rfind("https://", 0) == 0 || url.rfind("http://", 0) == 0;
-}
-
-// Trial and survey-video ids: what the store accepts as file names.
-bool safe_id(const std::string& id) {
-  if (id.empty() || id.size() > 128 || id[0] == '.') return false;
-  return std::all_of(id.begin(), id.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' || c == '_' || c == '.';
-  });
 }
 
 }  // namespace
@@ -109,8 +103,8 @@ StudyDefinition parse_study_definition(const json& doc, const Instrument& instru
                        text(v, "trial", where, false, 128), text(v, "survey_video", where, false, 128)};
       if (v.contains("url") && !acceptable_url(video.url))
         fail(where + ".url", "must be a path on this server (/…) or an http(s) URL");
-      if (v.contains("trial") && !safe_id(video.trial)) fail(where + ".trial", "must be a trial id");
-      if (v.contains("survey_video") && !safe_id(video.survey_video))
+      if (v.contains("trial") && !store::is_safe_name(video.trial)) fail(where + ".trial", "must be a trial id");
+      if (v.contains("survey_video") && !store::is_safe_name(video.survey_video))
         fail(where + ".survey_video", "must be a survey video id");
       d.videos.push_back(video);
     }

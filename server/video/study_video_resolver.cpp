@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "core/video/ffmpeg_encoder.hpp"
+
 namespace startle::server {
 namespace {
 
@@ -25,20 +27,13 @@ std::vector<std::string> path_segments(const std::string& path) {
   return parts;
 }
 
-std::string mime_of(const std::filesystem::path& file) {
-  const auto ext = file.extension().string();
-  if (ext == ".mp4") return "video/mp4";
-  if (ext == ".webm") return "video/webm";
-  return "";
-}
-
 StudyVideoSource trial_video(const std::string& field, const std::string& id, const std::string& media_name,
                              store::Store& store) {
   if (!store::is_safe_name(id) || !store.has_trial(id)) throw StudyVideoError(field, "no trial '" + id + "'");
   for (const auto& m : store.media_list(id)) {
     if (m.kind != "video" || (!media_name.empty() && m.name != media_name)) continue;
     if (!std::filesystem::is_regular_file(m.path)) continue;
-    return {false, "", m.path, m.mime.empty() ? mime_of(m.path) : m.mime};
+    return {false, "", m.path, m.mime};
   }
   if (!media_name.empty()) throw StudyVideoError(field, "trial '" + id + "' has no video named '" + media_name + "'");
   throw StudyVideoError(field, "trial '" + id + "' has no video yet (make one with POST /api/trials/" + id + "/video)");
@@ -52,7 +47,7 @@ StudyVideoSource survey_video(const std::string& field, const std::string& id, v
   if (state != "done") throw StudyVideoError(field, "survey video '" + id + "' is not ready (status " + state + ")");
   const auto file = jobs.survey_file(id);
   if (!std::filesystem::is_regular_file(file)) throw StudyVideoError(field, "survey video '" + id + "' has no file");
-  return {false, "", file, mime_of(file)};
+  return {false, "", file, video::video_mime(jobs.params().encoder.format)};  // as GET …/file serves it
 }
 
 }  // namespace
