@@ -12,7 +12,8 @@ bool is_id_column_name(const std::string& name) {
   for (char c : name) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   static const std::set<std::string> ids{"id", "participant", "participant_id", "participantid", "pid",
                                          "subject", "subject_id", "respondent", "respondent_id", "token",
-                                         "row", "index"};
+                                         "row", "index", "video", "video_id", "video_index", "video_position",
+                                         "watched", "video_watched_at"};
   return ids.count(lower) > 0;
 }
 

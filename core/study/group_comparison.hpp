@@ -19,7 +19,8 @@ struct GroupedData {
   std::vector<std::vector<std::optional<double>>> values;  // [row][item]; nullopt = missing
 };
 
-// Column names treated as participant identifiers, never as items (compared case-insensitively).
+// Column names treated as participant identifiers or as the study export's video columns
+// (video_id, video_position, watched …), never as items (compared case-insensitively).
 bool is_id_column_name(const std::string& name);
 
 // Picks the group column and the items (all numeric non-id columns when `items` is empty).

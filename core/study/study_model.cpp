@@ -61,6 +61,14 @@ json study_video_to_json(const StudyVideo& v) {
   return j;
 }
 
+std::string study_video_id(const StudyVideo& v) {
+  if (!v.trial.empty()) return "trial:" + v.trial;
+  if (!v.survey_video.empty()) return "survey_video:" + v.survey_video;
+  return v.url;
+}
+
+std::string rating_mode_name(RatingMode mode) { return mode == RatingMode::per_video ? "per_video" : "once"; }
+
 bool StudyDefinition::item_required(const std::string& item_id) const {
   if (options.all_items_required) return true;
   return std::find(options.required_items.begin(), options.required_items.end(), item_id) != options.required_items.end();
@@ -112,7 +120,19 @@ StudyDefinition parse_study_definition(const json& doc, const Instrument& instru
 
   if (doc.contains("options")) {
     const auto& o = doc["options"];
-    check_keys("definition.options", o, {"required", "randomize_item_order", "comment", "consent_text", "thank_you_text"});
+    check_keys("definition.options", o,
+               {"required", "randomize_item_order", "randomize_video_order", "ratings", "require_watched", "comment",
+                "consent_text", "thank_you_text"});
+    if (o.contains("ratings")) {
+      const auto mode = o["ratings"].is_string() ? o["ratings"].get<std::string>() : "";
+      if (mode == "per_video") {
+        d.options.ratings = RatingMode::per_video;
+      } else if (mode != "once") {
+        fail("definition.options.ratings", "must be \"once\" (items once after all videos) or \"per_video\" (items after each video)");
+      }
+    }
+    d.options.randomize_video_order = flag(o, "randomize_video_order", "definition.options", false);
+    d.options.require_watched = flag(o, "require_watched", "definition.options", false);
     if (o.contains("required")) {
       const auto& r = o["required"];
       if (r.is_string() && r.get<std::string>() == "all") {
@@ -134,6 +154,8 @@ StudyDefinition parse_study_definition(const json& doc, const Instrument& instru
     d.options.consent_text = text(o, "consent_text", "definition.options", false);
     d.options.thank_you_text = text(o, "thank_you_text", "definition.options", false);
   }
+  if (d.options.ratings == RatingMode::per_video && d.videos.empty())
+    fail("definition.options.ratings", "\"per_video\" needs at least one video");
   return d;
 }
 
@@ -148,6 +170,9 @@ json study_definition_to_json(const StudyDefinition& d) {
           {"options",
            {{"required", required},
             {"randomize_item_order", d.options.randomize_item_order},
+            {"randomize_video_order", d.options.randomize_video_order},
+            {"ratings", rating_mode_name(d.options.ratings)},
+            {"require_watched", d.options.require_watched},
             {"comment", d.options.comment},
             {"consent_text", d.options.consent_text},
             {"thank_you_text", d.options.thank_you_text}}}};

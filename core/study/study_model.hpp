@@ -21,7 +21,16 @@ struct StudyVideo {
   std::string survey_video;
 };
 
+// When participants rate: once after watching every video, or the items again after each video
+// (answers then carry the video's index, and results can be split by video).
+enum class RatingMode { once, per_video };
+
 struct StudyOptions {
+  RatingMode ratings = RatingMode::once;
+  bool randomize_video_order = false;  // a fresh video order per participant, stored with them
+  // Items unlock only once the video they rate (per_video) or every video (once) has been played
+  // to the end, which the page reports and the store keeps as `watched`.
+  bool require_watched = false;
   bool all_items_required = true;           // when false, only `required_items` are
   std::vector<std::string> required_items;  // item ids (used when all_items_required is false)
   bool randomize_item_order = false;        // a fresh order per participant, stored with them
@@ -48,5 +57,9 @@ std::string study_instrument_id(const nlohmann::json& document);
 nlohmann::json study_definition_to_json(const StudyDefinition& definition);
 // {"title", and the one source: "url" | "trial" | "survey_video"}.
 nlohmann::json study_video_to_json(const StudyVideo& video);
+// The video's source as one short id for exports: "trial:<id>", "survey_video:<id>" or the URL.
+std::string study_video_id(const StudyVideo& video);
+// "once" | "per_video".
+std::string rating_mode_name(RatingMode mode);
 
 }  // namespace startle::study

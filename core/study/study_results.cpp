@@ -10,11 +10,16 @@ std::vector<Descriptives> StudyResults::describe_item(std::size_t item) const {
   return out;
 }
 
-StudyResults study_results(const StudyStore& store, std::int64_t study_id, bool completed_only) {
+StudyResults study_results(const StudyStore& store, std::int64_t study_id, bool completed_only, std::optional<std::size_t> video) {
   auto st = store.study(study_id);
   if (!st) throw StudyError(StudyError::Kind::not_found, "no study " + std::to_string(study_id));
+  const bool per_video = st->definition.options.ratings == RatingMode::per_video;
+  if (video && !per_video) throw StudyError(StudyError::Kind::invalid, "this study rates once after all videos: results are not split by video");
+  if (video && *video >= st->definition.videos.size())
+    throw StudyError(StudyError::Kind::invalid, "no video " + std::to_string(*video) + " in this study");
   StudyResults r;
   r.study = std::move(*st);
+  r.video = video;
   const auto& ins = r.study.instrument;
   r.items.items = ins.item_ids();
   for (const auto& sub : ins.subscales) r.subscale_scores.items.push_back(sub.id);
@@ -22,8 +27,16 @@ StudyResults study_results(const StudyStore& store, std::int64_t study_id, bool 
   AnswerMatrix all_answers;
   for (auto& p : store.participants(study_id)) {
     if (completed_only && !p.completed_at) continue;
+    // Per item: the answer (rated once or for the chosen video), else the mean over videos.
+    std::map<std::string, std::pair<double, int>> sums;
+    for (const auto& a : store.current_answers(p.id)) {
+      if (video && a.video != video) continue;
+      auto& [sum, n] = sums[a.item_id];
+      sum += a.value;
+      ++n;
+    }
     std::map<std::string, double> latest;
-    for (const auto& a : store.current_answers(p.id)) latest[a.item_id] = a.value;
+    for (const auto& [item, sum_n] : sums) latest[item] = sum_n.first / sum_n.second;
     std::vector<std::optional<double>> row;
     for (const auto& id : r.items.items) {
       auto it = latest.find(id);
@@ -32,6 +45,7 @@ StudyResults study_results(const StudyStore& store, std::int64_t study_id, bool 
     r.items.group_of_row.push_back(p.group);
     r.items.values.push_back(row);
     all_answers.push_back(std::move(row));
+    r.watched.push_back(store.watched(p.id));
     r.participants.push_back(std::move(p));
   }
   r.subscale_scores.group_of_row = r.items.group_of_row;

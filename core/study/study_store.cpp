@@ -148,6 +148,24 @@ CREATE TRIGGER IF NOT EXISTS study_comments_append_only_delete BEFORE DELETE ON 
   BEGIN SELECT RAISE(ABORT, 'study_comments is append-only'); END;
 )sql";
 
+// Per-participant video order, the video a per-video rating is about, and videos watched to the
+// end (append-only like the answers: the first row per video counts).
+constexpr const char* kSchemaV2 = R"sql(
+ALTER TABLE study_participants ADD COLUMN video_order TEXT NOT NULL DEFAULT '[]';
+ALTER TABLE study_answers ADD COLUMN video INTEGER;
+CREATE TABLE IF NOT EXISTS study_watched (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  participant_id INTEGER NOT NULL REFERENCES study_participants(id),
+  video INTEGER NOT NULL,
+  watched_at TEXT NOT NULL,
+  UNIQUE (participant_id, video)
+);
+CREATE TRIGGER IF NOT EXISTS study_watched_append_only_update BEFORE UPDATE ON study_watched
+  BEGIN SELECT RAISE(ABORT, 'study_watched is append-only'); END;
+CREATE TRIGGER IF NOT EXISTS study_watched_append_only_delete BEFORE DELETE ON study_watched
+  BEGIN SELECT RAISE(ABORT, 'study_watched is append-only'); END;
+)sql";
+
 Participant read_participant(const Statement& s) {
   Participant p;
   p.id = s.integer(0);
@@ -158,20 +176,53 @@ Participant read_participant(const Statement& s) {
   p.created_at = s.text(5);
   p.consented_at = s.optional_text(6);
   p.completed_at = s.optional_text(7);
+  p.video_order = json::parse(s.text(8)).get<std::vector<std::size_t>>();
   return p;
 }
 
 constexpr const char* kParticipantColumns =
-    "id, study_id, token, group_label, item_order, created_at, consented_at, completed_at";
+    "id, study_id, token, group_label, item_order, created_at, consented_at, completed_at, video_order";
 
 AnswerRow read_answer(const Statement& s) {
-  return {s.integer(0), s.integer(1), s.text(2), s.real(3), s.text(4), s.text(5), s.text(6)};
+  AnswerRow row{s.integer(0), s.integer(1), s.text(2), s.real(3), s.text(4), s.text(5), s.text(6), std::nullopt};
+  if (!s.is_null(7)) row.video = static_cast<std::size_t>(s.integer(7));
+  return row;
 }
 
 constexpr const char* kAnswerColumns =
-    "a.id, a.participant_id, a.item_id, a.value, a.instrument_id, a.instrument_version, a.answered_at";
+    "a.id, a.participant_id, a.item_id, a.value, a.instrument_id, a.instrument_version, a.answered_at, a.video";
+
+std::uint64_t secure_seed() {
+  std::uint64_t seed = 0;
+  for (auto b : secure_random_bytes(8)) seed = seed << 8 | b;
+  return seed;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  return list;
+}
+
+// "video 2 (\"Reaction 2\")" for messages: 1-based like the page shows it.
+std::string video_label(const StudyDefinition& d, std::size_t video) {
+  const auto& title = d.videos.at(video).title;
+  return "video " + std::to_string(video + 1) + (title.empty() ? "" : " (\"" + title + "\")");
+}
 
 }  // namespace
+
+std::vector<std::size_t> video_order_of(const Participant& participant, std::size_t video_count) {
+  auto order = participant.video_order;
+  auto sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  bool permutation = sorted.size() == video_count;
+  for (std::size_t i = 0; permutation && i < sorted.size(); ++i) permutation = sorted[i] == i;
+  if (permutation) return order;
+  order.clear();
+  for (std::size_t i = 0; i < video_count; ++i) order.push_back(i);
+  return order;
+}
 
 std::string utc_timestamp() {
   const auto now = std::chrono::system_clock::now();
@@ -226,6 +277,10 @@ void StudyStore::migrate() {
   if (version < 1) {
     exec(db_, kSchemaV1);
     Statement(db_, "INSERT INTO study_schema_version (version) VALUES (1)").step();
+  }
+  if (version < 2) {
+    exec(db_, kSchemaV2);
+    Statement(db_, "INSERT INTO study_schema_version (version) VALUES (2)").step();
   }
   tx.commit();
 }
@@ -292,17 +347,16 @@ Participant StudyStore::add_participant(std::int64_t study_id, const std::string
   p.group = group;
   p.token = new_token();
   p.item_order = st->instrument.item_ids();
-  if (st->definition.options.randomize_item_order) {
-    const auto seed_bytes = secure_random_bytes(8);
-    std::uint64_t seed = 0;
-    for (auto b : seed_bytes) seed = seed << 8 | b;
-    std::mt19937_64 rng(seed);
-    std::shuffle(p.item_order.begin(), p.item_order.end(), rng);
-  }
+  std::mt19937_64 rng(secure_seed());
+  if (st->definition.options.randomize_item_order) std::shuffle(p.item_order.begin(), p.item_order.end(), rng);
+  for (std::size_t i = 0; i < st->definition.videos.size(); ++i) p.video_order.push_back(i);
+  if (st->definition.options.randomize_video_order) std::shuffle(p.video_order.begin(), p.video_order.end(), rng);
   p.created_at = utc_timestamp();
   std::lock_guard lock(mutex_);
-  Statement s(db_, "INSERT INTO study_participants (study_id, token, group_label, item_order, created_at) VALUES (?, ?, ?, ?, ?)");
-  s.bind(1, study_id).bind(2, p.token).bind(3, group).bind(4, json(p.item_order).dump()).bind(5, p.created_at);
+  Statement s(db_,
+              "INSERT INTO study_participants (study_id, token, group_label, item_order, created_at, video_order) "
+              "VALUES (?, ?, ?, ?, ?, ?)");
+  s.bind(1, study_id).bind(2, p.token).bind(3, group).bind(4, json(p.item_order).dump()).bind(5, p.created_at).bind(6, json(p.video_order).dump());
   s.step();
   p.id = sqlite3_last_insert_rowid(db_);
   return p;
@@ -352,43 +406,111 @@ Participant StudyStore::record_completion(const std::string& token) {
   if (!p.consented_at) throw StudyError(StudyError::Kind::invalid, "consent has not been given");
   const auto st = study(p.study_id);
   if (!st) throw StudyStoreError("study store: participant of a missing study");
+  const auto& d = st->definition;
+  if (d.options.require_watched) {
+    const auto seen = watched(p.id);
+    std::vector<std::string> unwatched;
+    for (std::size_t v = 0; v < d.videos.size(); ++v)
+      if (!seen.count(v)) unwatched.push_back(video_label(d, v));
+    if (!unwatched.empty()) throw StudyError(StudyError::Kind::invalid, "not watched to the end: " + joined(unwatched));
+  }
+  // Rated once: each required item once; per video: each required item for every video.
+  std::vector<std::optional<std::size_t>> rated;
+  if (d.options.ratings == RatingMode::per_video) {
+    for (std::size_t v = 0; v < d.videos.size(); ++v) rated.emplace_back(v);
+  } else {
+    rated.emplace_back(std::nullopt);
+  }
   std::vector<std::string> missing;
   const auto current = current_answers(p.id);
-  for (const auto& item : st->instrument.items) {
-    if (!st->definition.item_required(item.id)) continue;
-    const bool answered = std::any_of(current.begin(), current.end(), [&](const AnswerRow& a) { return a.item_id == item.id; });
-    if (!answered) missing.push_back(item.id);
-  }
-  if (!missing.empty()) {
-    std::string list;
-    for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
-    throw StudyError(StudyError::Kind::invalid, "required items not answered: " + list);
-  }
+  for (const auto& video : rated)
+    for (const auto& item : st->instrument.items) {
+      if (!d.item_required(item.id)) continue;
+      const bool answered = std::any_of(current.begin(), current.end(),
+                                        [&](const AnswerRow& a) { return a.item_id == item.id && a.video == video; });
+      if (!answered) missing.push_back(video ? item.id + " for " + video_label(d, *video) : item.id);
+    }
+  if (!missing.empty()) throw StudyError(StudyError::Kind::invalid, "required items not answered: " + joined(missing));
   p.completed_at = utc_timestamp();
   Statement s(db_, "UPDATE study_participants SET completed_at = ? WHERE id = ? AND completed_at IS NULL");
   s.bind(1, *p.completed_at).bind(2, p.id).step();
   return p;
 }
 
-AnswerRow StudyStore::append_answer(const std::string& token, const std::string& item_id, double value) {
+std::vector<AnswerRow> StudyStore::append_answers(const std::string& token, const std::vector<AnswerInput>& answers) {
   std::lock_guard lock(mutex_);
   const auto p = require_open_participant(token);
   if (!p.consented_at) throw StudyError(StudyError::Kind::invalid, "consent has not been given");
   const auto st = study(p.study_id);
   if (!st) throw StudyStoreError("study store: participant of a missing study");
-  try {
-    validate_answer(st->instrument, item_id, value);
-  } catch (const InstrumentError& e) {
-    throw StudyError(StudyError::Kind::invalid, e.what());
+  const auto& d = st->definition;
+  const bool per_video = d.options.ratings == RatingMode::per_video;
+  const auto seen = d.options.require_watched ? watched(p.id) : std::map<std::size_t, std::string>{};
+  // Every answer is checked before any is stored.
+  for (const auto& a : answers) {
+    try {
+      validate_answer(st->instrument, a.item_id, a.value);
+    } catch (const InstrumentError& e) {
+      throw StudyError(StudyError::Kind::invalid, e.what());
+    }
+    if (per_video && !a.video) throw StudyError(StudyError::Kind::invalid, "this study rates each video: the answer needs its video");
+    if (!per_video && a.video) throw StudyError(StudyError::Kind::invalid, "this study rates once after all videos: answers name no video");
+    if (a.video && *a.video >= d.videos.size())
+      throw StudyError(StudyError::Kind::invalid, "no video " + std::to_string(*a.video) + " in this study");
+    if (!d.options.require_watched) continue;
+    if (a.video && !seen.count(*a.video))
+      throw StudyError(StudyError::Kind::invalid, "watch " + video_label(d, *a.video) + " to the end before rating it");
+    if (!a.video && seen.size() < d.videos.size())
+      throw StudyError(StudyError::Kind::invalid, "watch every video to the end before answering");
   }
-  AnswerRow row{0, p.id, item_id, value, st->instrument.id, st->instrument.version, utc_timestamp()};
-  Statement s(db_,
-              "INSERT INTO study_answers (participant_id, item_id, value, instrument_id, instrument_version, answered_at) "
-              "VALUES (?, ?, ?, ?, ?, ?)");
-  s.bind(1, row.participant_id).bind(2, row.item_id).bind(3, row.value).bind(4, row.instrument_id).bind(5, row.instrument_version).bind(6, row.answered_at);
-  s.step();
-  row.id = sqlite3_last_insert_rowid(db_);
-  return row;
+  Transaction tx(db_);
+  std::vector<AnswerRow> rows;
+  for (const auto& a : answers) {
+    AnswerRow row{0, p.id, a.item_id, a.value, st->instrument.id, st->instrument.version, utc_timestamp(), a.video};
+    Statement s(db_,
+                "INSERT INTO study_answers (participant_id, item_id, value, instrument_id, instrument_version, answered_at, video) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?)");
+    s.bind(1, row.participant_id).bind(2, row.item_id).bind(3, row.value).bind(4, row.instrument_id).bind(5, row.instrument_version).bind(6, row.answered_at);
+    if (row.video) {
+      s.bind(7, static_cast<std::int64_t>(*row.video));
+    } else {
+      s.bind_null(7);
+    }
+    s.step();
+    row.id = sqlite3_last_insert_rowid(db_);
+    rows.push_back(std::move(row));
+  }
+  tx.commit();
+  return rows;
+}
+
+AnswerRow StudyStore::append_answer(const std::string& token, const std::string& item_id, double value,
+                                    std::optional<std::size_t> video) {
+  return append_answers(token, {{item_id, value, video}}).front();
+}
+
+std::string StudyStore::record_watched(const std::string& token, std::size_t video) {
+  std::lock_guard lock(mutex_);
+  const auto p = require_open_participant(token);
+  if (!p.consented_at) throw StudyError(StudyError::Kind::invalid, "consent has not been given");
+  const auto st = study(p.study_id);
+  if (!st) throw StudyStoreError("study store: participant of a missing study");
+  if (video >= st->definition.videos.size()) throw StudyError(StudyError::Kind::not_found, "no video " + std::to_string(video) + " in this study");
+  Statement(db_, "INSERT OR IGNORE INTO study_watched (participant_id, video, watched_at) VALUES (?, ?, ?)")
+      .bind(1, p.id)
+      .bind(2, static_cast<std::int64_t>(video))
+      .bind(3, utc_timestamp())
+      .step();
+  return watched(p.id).at(video);
+}
+
+std::map<std::size_t, std::string> StudyStore::watched(std::int64_t participant_id) const {
+  std::lock_guard lock(mutex_);
+  Statement s(db_, "SELECT video, watched_at FROM study_watched WHERE participant_id = ? ORDER BY id");
+  s.bind(1, participant_id);
+  std::map<std::size_t, std::string> out;
+  while (s.step()) out.emplace(static_cast<std::size_t>(s.integer(0)), s.text(1));
+  return out;
 }
 
 CommentRow StudyStore::append_comment(const std::string& token, const std::string& text) {
@@ -434,8 +556,8 @@ std::vector<AnswerRow> StudyStore::answers_of(std::int64_t participant_id) const
 }
 
 std::vector<AnswerRow> StudyStore::current_answers(std::int64_t participant_id) const {
-  std::map<std::string, AnswerRow> latest;
-  for (auto& row : answers_of(participant_id)) latest[row.item_id] = row;  // ordered by id: last wins
+  std::map<std::pair<std::string, std::optional<std::size_t>>, AnswerRow> latest;
+  for (auto& row : answers_of(participant_id)) latest[{row.item_id, row.video}] = row;  // ordered by id: last wins
   std::vector<AnswerRow> out;
   for (auto& [item, row] : latest) out.push_back(row);
   std::sort(out.begin(), out.end(), [](const AnswerRow& a, const AnswerRow& b) { return a.id < b.id; });

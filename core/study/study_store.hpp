@@ -5,6 +5,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -45,6 +46,8 @@ struct Participant {
   std::string token;
   std::string group;
   std::vector<std::string> item_order;  // the order this participant sees the items in
+  // The study's video indices in the order this participant sees them (see video_order_of).
+  std::vector<std::size_t> video_order;
   std::string created_at;
   std::optional<std::string> consented_at;
   std::optional<std::string> completed_at;
@@ -58,6 +61,15 @@ struct AnswerRow {
   std::string instrument_id;
   std::string instrument_version;
   std::string answered_at;
+  // The study video (index in its definition) a per-video rating is about; none when rated once.
+  std::optional<std::size_t> video;
+};
+
+// One answer as given: rated once (no video) or about one video of a per-video study.
+struct AnswerInput {
+  std::string item_id;
+  double value = 0;
+  std::optional<std::size_t> video;
 };
 
 struct CommentRow {
@@ -69,7 +81,9 @@ struct CommentRow {
 
 class StudyStore {
  public:
-  static constexpr int kSchemaVersion = 1;
+  // 1: studies, participants, answers, comments. 2: per-participant video order, the video an
+  // answer rates, and `study_watched` (a video played to the end).
+  static constexpr int kSchemaVersion = 2;
 
   // Opens (creating when absent) the database; ":memory:" for a private in-memory one.
   explicit StudyStore(const std::filesystem::path& database);
@@ -92,14 +106,23 @@ class StudyStore {
   Participant record_consent(const std::string& token);
   Participant record_completion(const std::string& token);
 
-  // Validates the value against the study's instrument snapshot and appends it.
-  AnswerRow append_answer(const std::string& token, const std::string& item_id, double value);
+  // Validates each answer (value against the study's instrument snapshot; `video` given exactly
+  // when the study rates per video; with `require_watched`, the rated video — or, rated once,
+  // every video — watched) and appends them all in one transaction: a bad one stores none.
+  std::vector<AnswerRow> append_answers(const std::string& token, const std::vector<AnswerInput>& answers);
+  AnswerRow append_answer(const std::string& token, const std::string& item_id, double value,
+                          std::optional<std::size_t> video = std::nullopt);
+  // The participant played the study's video `video` to the end; idempotent, the first time
+  // counts. Returns when that was.
+  std::string record_watched(const std::string& token, std::size_t video);
+  // Video index -> when it was first watched to the end.
+  std::map<std::size_t, std::string> watched(std::int64_t participant_id) const;
   CommentRow append_comment(const std::string& token, const std::string& text);
 
   // Full history, oldest first.
   std::vector<AnswerRow> answers(std::int64_t study_id) const;
   std::vector<AnswerRow> answers_of(std::int64_t participant_id) const;
-  // The latest row per item for one participant.
+  // The latest row per item (and video, when rated per video) for one participant.
   std::vector<AnswerRow> current_answers(std::int64_t participant_id) const;
   std::vector<CommentRow> comments(std::int64_t study_id) const;
 
@@ -110,6 +133,10 @@ class StudyStore {
   sqlite3* db_ = nullptr;
   mutable std::recursive_mutex mutex_;
 };
+
+// The participant's video order for a study with `video_count` videos: as stored, or the
+// definition's order for a participant made before video orders were stored.
+std::vector<std::size_t> video_order_of(const Participant& participant, std::size_t video_count);
 
 // UTC now as ISO 8601 with milliseconds ("2026-12-13T09:30:00.123Z").
 std::string utc_timestamp();

@@ -21,6 +21,7 @@
 #include "server/http/file_response.hpp"
 #include "server/http/static_files.hpp"
 #include "server/study/analysis_json.hpp"
+#include "server/study/study_service.hpp"
 
 namespace startle::server::study {
 namespace {
@@ -29,22 +30,7 @@ namespace st = startle::study;
 using nlohmann::json;
 using nlohmann::ordered_json;
 
-struct Service {
-  StudyRoutesOptions options;
-  std::map<std::string, st::Instrument> instruments;
-  std::unique_ptr<st::StudyStore> store;
-  OperatorCheck is_operator;
-};
-
-void require_operator(const Service& s, const Request& req) {
-  if (!s.is_operator || !s.is_operator(req))
-    throw HttpError(http::status::unauthorized, "this endpoint needs the operator token");
-}
-
-json parse_body(const Request& req) {
-  if (req.body().empty()) throw HttpError(http::status::bad_request, "a JSON body is required");
-  return json_text(req.body(), "the body");
-}
+using Service = StudyService;
 
 std::int64_t parse_id(const std::string& text) {
   std::size_t used = 0;
@@ -58,65 +44,12 @@ std::int64_t parse_id(const std::string& text) {
   return v;
 }
 
-std::string percent_decode(const std::string& s) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '+') {
-      out += ' ';
-    } else if (s[i] == '%' && i + 2 < s.size() && std::isxdigit(static_cast<unsigned char>(s[i + 1])) &&
-               std::isxdigit(static_cast<unsigned char>(s[i + 2]))) {
-      out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
-      i += 2;
-    } else {
-      out += s[i];
-    }
-  }
-  return out;
-}
-
-std::string query_param(const std::string& query, const std::string& key) {
-  std::stringstream parts(query);
-  std::string part;
-  while (std::getline(parts, part, '&')) {
-    const auto eq = part.find('=');
-    if (percent_decode(part.substr(0, eq)) == key) return eq == std::string::npos ? "" : percent_decode(part.substr(eq + 1));
-  }
-  return "";
-}
-
 std::vector<std::string> split_list(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream parts(s);
   std::string part;
   while (std::getline(parts, part, ',')) if (!part.empty()) out.push_back(part);
   return out;
-}
-
-// Maps the store's refusals onto HTTP statuses.
-template <typename F>
-auto guarded(F&& f) {
-  try {
-    return f();
-  } catch (const st::StudyError& e) {
-    switch (e.kind) {
-      case st::StudyError::Kind::not_found: throw HttpError(http::status::not_found, e.what());
-      case st::StudyError::Kind::conflict: throw HttpError(http::status::conflict, e.what());
-      case st::StudyError::Kind::invalid: break;
-    }
-    throw HttpError(http::status::unprocessable_entity, e.what());
-  } catch (const st::InstrumentError& e) {
-    throw HttpError(http::status::unprocessable_entity, e.what());
-  }
-}
-
-Response ordered_response(const Request& req, http::status status, const ordered_json& body) {
-  Response res{status, req.version()};
-  res.set(http::field::content_type, "application/json");
-  res.set(http::field::cache_control, "no-store");
-  res.keep_alive(req.keep_alive());
-  res.body() = body.dump();
-  res.prepare_payload();
-  return res;
 }
 
 Response download(const Request& req, const std::string& body, const std::string& type, const std::string& filename) {
@@ -161,15 +94,6 @@ json study_summary(const Service& s, const st::StoredStudy& study) {
           {"completed", completed}};
 }
 
-// A study video's source; without a resolver only outside URLs can be checked (they are not).
-StudyVideoSource resolve_video(const Service& s, const st::StudyVideo& v) {
-  if (s.options.resolve_video) return s.options.resolve_video(v);
-  if (v.trial.empty() && v.survey_video.empty() && (v.url.rfind("http://", 0) == 0 || v.url.rfind("https://", 0) == 0))
-    return {true, v.url, {}, ""};
-  const std::string field = !v.trial.empty() ? "trial" : !v.survey_video.empty() ? "survey_video" : "url";
-  throw StudyVideoError(field, "this server serves no stored videos");
-}
-
 // Every video of a new study must play: 422 naming the field of the first that does not.
 void check_videos(const Service& s, const st::StudyDefinition& d) {
   for (std::size_t i = 0; i < d.videos.size(); ++i) {
@@ -182,58 +106,6 @@ void check_videos(const Service& s, const st::StudyDefinition& d) {
   }
 }
 
-// What the participant page gets for each video: its own link for files this server serves.
-json participant_videos(const Service& s, const st::Participant& p, const st::StudyDefinition& d) {
-  json videos = json::array();
-  for (std::size_t i = 0; i < d.videos.size(); ++i) {
-    const auto& v = d.videos[i];
-    json j = st::study_video_to_json(v);
-    j["position"] = i;
-    try {
-      const auto source = resolve_video(s, v);
-      j["url"] = source.external ? source.url : "/api/participant/" + p.token + "/videos/" + std::to_string(i);
-    } catch (const StudyVideoError& e) {
-      j["url"] = nullptr;  // deleted since the study was made: the page says so instead of a dead player
-      j["error"] = e.what();
-    }
-    videos.push_back(std::move(j));
-  }
-  return videos;
-}
-
-// The participant's view: only their own study, items and answers.
-json participant_view(const Service& s, const st::Participant& p) {
-  const auto study = s.store->study(p.study_id);
-  if (!study) throw HttpError(http::status::not_found, "unknown participant link");
-  const auto& ins = study->instrument;
-  json items = json::array();
-  for (const auto& id : p.item_order) {
-    const auto* item = ins.find_item(id);
-    if (!item) continue;
-    json anchors = json::object();
-    for (const auto& [k, v] : ins.anchors_for(*item)) anchors[std::to_string(k)] = v;
-    items.push_back({{"id", item->id}, {"text", item->text}, {"anchors", anchors}, {"required", study->definition.item_required(id)}});
-  }
-  json answers = json::object();
-  for (const auto& a : s.store->current_answers(p.id)) answers[a.item_id] = a.value;
-  const json videos = participant_videos(s, p, study->definition);
-  const auto& o = study->definition.options;
-  return {{"study", {{"title", study->definition.title}}},
-          {"instrument", {{"id", ins.id}, {"version", ins.version}, {"title", ins.title}}},
-          {"scale", {{"min", ins.scale.min}, {"max", ins.scale.max}}},
-          {"items", items},
-          {"videos", videos},
-          {"options", {{"comment", o.comment}, {"consent_text", o.consent_text}, {"thank_you_text", o.thank_you_text}}},
-          {"state", {{"consented", p.consented_at.has_value()}, {"completed", p.completed_at.has_value()}}},
-          {"answers", answers}};
-}
-
-st::Participant require_participant(const Service& s, const RouteMatch& m) {
-  auto p = s.store->participant_by_token(m.params.at("token"));
-  if (!p) throw HttpError(http::status::not_found, "unknown participant link");
-  return *p;
-}
-
 ordered_json results_json(const st::StudyResults& r) {
   ordered_json out;
   const auto& groups = r.study.definition.groups;
@@ -241,6 +113,18 @@ ordered_json results_json(const st::StudyResults& r) {
   out["instrument"] = {{"id", r.study.instrument.id}, {"version", r.study.instrument.version}, {"title", r.study.instrument.title}};
   out["scale"] = {{"min", r.study.instrument.scale.min}, {"max", r.study.instrument.scale.max}};
   out["groups"] = groups;
+  // Per-video ratings: which video these results are about (null: each participant's mean over
+  // the videos), and the videos to split by.
+  out["ratings"] = st::rating_mode_name(r.study.definition.options.ratings);
+  out["video"] = r.video ? ordered_json(*r.video) : ordered_json(nullptr);
+  ordered_json videos = ordered_json::array();
+  for (std::size_t i = 0; i < r.study.definition.videos.size(); ++i) {
+    const auto& v = r.study.definition.videos[i];
+    std::size_t watched = 0;
+    for (const auto& w : r.watched) watched += w.count(i);
+    videos.push_back({{"index", i}, {"title", v.title}, {"id", st::study_video_id(v)}, {"watched_by", watched}});
+  }
+  out["videos"] = videos;
   ordered_json counts = ordered_json::object();
   for (const auto& g : groups) {
     std::size_t n = 0;
@@ -289,6 +173,32 @@ ordered_json results_json(const st::StudyResults& r) {
                          {"groups", per_group}});
   }
   out["subscales"] = subscales;
+  return out;
+}
+
+// `video=K` of results and exports (0-based index; absent: all videos).
+std::optional<std::size_t> video_query(const RouteMatch& m, const st::StoredStudy& study) {
+  const auto text = query_param(m.query, "video");
+  if (text.empty()) return std::nullopt;
+  try {
+    return parse_video_index(text, study.definition.videos.size());
+  } catch (const HttpError&) {
+    throw HttpError(http::status::unprocessable_entity, "video=" + text + ": the study has " + std::to_string(study.definition.videos.size()) +
+                                                            " videos (0-based index)");
+  }
+}
+
+// The participant's videos in their order: index, source id, 1-based position, when watched.
+ordered_json participant_video_record(const Service& s, const st::Participant& p, const st::StoredStudy& study) {
+  const auto watched = s.store->watched(p.id);
+  const auto order = st::video_order_of(p, study.definition.videos.size());
+  ordered_json out = ordered_json::array();
+  for (std::size_t position = 0; position < order.size(); ++position) {
+    const auto i = order[position];
+    const auto w = watched.find(i);
+    out.push_back({{"index", i}, {"id", st::study_video_id(study.definition.videos[i])}, {"position", position + 1},
+                   {"watched_at", w == watched.end() ? ordered_json(nullptr) : ordered_json(w->second)}});
+  }
   return out;
 }
 
@@ -341,7 +251,7 @@ OperatorCheck bearer_token_check(const config::Config& cfg) {
 }
 
 void add_study_routes(Router& router, const StudyRoutesOptions& options, OperatorCheck is_operator) {
-  auto s = std::make_shared<Service>();
+  auto s = std::make_shared<StudyService>();
   s->options = options;
   s->instruments = st::load_instrument_library(options.instrument_dir);
   s->store = std::make_unique<st::StudyStore>(options.database);
@@ -366,7 +276,7 @@ void add_study_routes(Router& router, const StudyRoutesOptions& options, Operato
   });
   router.add(verb::post, "/api/studies", [s](const Request& req, const RouteMatch&) {
     require_operator(*s, req);
-    const auto body = parse_body(req);
+    const auto body = parse_study_body(req);
     return guarded([&] {
       const auto instrument_id = st::study_instrument_id(body);
       auto it = s->instruments.find(instrument_id);
@@ -390,7 +300,7 @@ void add_study_routes(Router& router, const StudyRoutesOptions& options, Operato
   router.add(verb::post, "/api/studies/{id}/participants", [s](const Request& req, const RouteMatch& m) {
     require_operator(*s, req);
     const auto study = require_study(*s, m);
-    const auto body = parse_body(req);
+    const auto body = parse_study_body(req);
     if (!body.is_object() || !body.contains("group") || !body["group"].is_string())
       throw HttpError(http::status::unprocessable_entity, "body must be {\"group\": name, \"count\": n}");
     std::int64_t count = 1;
@@ -418,7 +328,8 @@ void add_study_routes(Router& router, const StudyRoutesOptions& options, Operato
     require_operator(*s, req);
     const auto study = require_study(*s, m);
     const bool all = query_param(m.query, "include_incomplete") == "1";
-    return guarded([&] { return ordered_response(req, http::status::ok, results_json(st::study_results(*s->store, study.id, !all))); });
+    const auto video = video_query(m, study);
+    return guarded([&] { return ordered_response(req, http::status::ok, results_json(st::study_results(*s->store, study.id, !all, video))); });
   });
   router.add(verb::get, "/api/studies/{id}/export", [s](const Request& req, const RouteMatch& m) {
     require_operator(*s, req);
@@ -429,7 +340,9 @@ void add_study_routes(Router& router, const StudyRoutesOptions& options, Operato
       if (format == "long") return download(req, st::export_long_csv(*s->store, study.id), "text/csv; charset=utf-8", base + "-long.csv");
       if (format == "wide" || format.empty()) {
         const bool all = query_param(m.query, "include_incomplete") == "1";
-        return download(req, st::export_wide_csv(st::study_results(*s->store, study.id, !all)), "text/csv; charset=utf-8", base + "-wide.csv");
+        const auto video = video_query(m, study);
+        const auto name = video ? base + "-video" + std::to_string(*video + 1) + "-wide.csv" : base + "-wide.csv";
+        return download(req, st::export_wide_csv(st::study_results(*s->store, study.id, !all, video)), "text/csv; charset=utf-8", name);
       }
       if (format == "json") {
         ordered_json doc;
@@ -437,13 +350,15 @@ void add_study_routes(Router& router, const StudyRoutesOptions& options, Operato
         doc["instrument"] = st::instrument_to_json(study.instrument);
         ordered_json participants = ordered_json::array();
         for (const auto& p : s->store->participants(study.id))
-          participants.push_back({{"participant", p.id}, {"group", p.group}, {"item_order", p.item_order}, {"created_at", p.created_at},
+          participants.push_back({{"participant", p.id}, {"group", p.group}, {"item_order", p.item_order},
+                                  {"videos", participant_video_record(*s, p, study)}, {"created_at", p.created_at},
                                   {"consented_at", p.consented_at ? ordered_json(*p.consented_at) : ordered_json(nullptr)},
                                   {"completed_at", p.completed_at ? ordered_json(*p.completed_at) : ordered_json(nullptr)}});
         doc["participants"] = participants;
         ordered_json answers = ordered_json::array();
         for (const auto& a : s->store->answers(study.id))
           answers.push_back({{"answer_id", a.id}, {"participant", a.participant_id}, {"item", a.item_id}, {"value", a.value},
+                             {"video", a.video ? ordered_json(*a.video) : ordered_json(nullptr)},
                              {"instrument_id", a.instrument_id}, {"instrument_version", a.instrument_version}, {"answered_at", a.answered_at}});
         doc["answers"] = answers;
         ordered_json comments = ordered_json::array();
@@ -477,82 +392,7 @@ void add_study_routes(Router& router, const StudyRoutesOptions& options, Operato
     }
   });
 
-  // --- participant (the token is the credential) ---
-  router.add(verb::get, "/api/participant/{token}", [s](const Request& req, const RouteMatch& m) {
-    return json_response(req, http::status::ok, participant_view(*s, require_participant(*s, m)));
-  });
-  // A study video the server serves, through the participant's own link (no operator token).
-  router.add(verb::get, "/api/participant/{token}/videos/{index}", [s](const Request& req, const RouteMatch& m) {
-    const auto p = require_participant(*s, m);
-    const auto study = s->store->study(p.study_id);
-    if (!study) throw HttpError(http::status::not_found, "unknown participant link");
-    const std::string& text = m.params.at("index");
-    const auto& videos = study->definition.videos;
-    std::size_t i = 0;
-    if (text.empty() || text.size() > 3 || !std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }) ||
-        (i = std::stoul(text)) >= videos.size())
-      throw HttpError(http::status::not_found, "no video " + text + " in this study");
-    StudyVideoSource source;
-    try {
-      source = resolve_video(*s, videos[i]);
-    } catch (const StudyVideoError& e) {
-      throw HttpError(http::status::not_found, e.what(), {{"position", i}});
-    }
-    if (source.external) throw HttpError(http::status::not_found, "this video is served by its own URL", {{"url", source.url}});
-    return file_response(req, source.file, source.mime, "private, max-age=3600");
-  });
-  router.add(verb::post, "/api/participant/{token}/consent", [s](const Request& req, const RouteMatch& m) {
-    return guarded([&] {
-      const auto p = s->store->record_consent(m.params.at("token"));
-      return json_response(req, http::status::ok, participant_view(*s, p));
-    });
-  });
-  router.add(verb::post, "/api/participant/{token}/answers", [s](const Request& req, const RouteMatch& m) {
-    const auto body = parse_body(req);
-    // {"item": id, "value": v} or {"answers": [{"item": id, "value": v}, …]}
-    std::vector<std::pair<std::string, double>> answers;
-    auto take = [&](const json& a) {
-      if (!a.is_object() || !a.contains("item") || !a["item"].is_string() || !a.contains("value") || !a["value"].is_number())
-        throw HttpError(http::status::unprocessable_entity, "an answer is {\"item\": id, \"value\": number}");
-      answers.emplace_back(a["item"].get<std::string>(), a["value"].get<double>());
-    };
-    if (body.is_object() && body.contains("answers")) {
-      if (!body["answers"].is_array() || body["answers"].size() > 1000)
-        throw HttpError(http::status::unprocessable_entity, "answers must be an array of at most 1000 answers");
-      for (const auto& a : body["answers"]) take(a);
-    } else {
-      take(body);
-    }
-    return guarded([&] {
-      // Validate every answer before storing any, so a bad batch stores nothing.
-      const auto p = s->store->participant_by_token(m.params.at("token"));
-      if (!p) throw HttpError(http::status::not_found, "unknown participant link");
-      const auto study = s->store->study(p->study_id);
-      for (const auto& [item, value] : answers) st::validate_answer(study->instrument, item, value);
-      json rows = json::array();
-      for (const auto& [item, value] : answers) {
-        const auto row = s->store->append_answer(m.params.at("token"), item, value);
-        rows.push_back({{"answer_id", row.id}, {"item", row.item_id}, {"value", row.value}, {"instrument_version", row.instrument_version},
-                        {"answered_at", row.answered_at}});
-      }
-      return json_response(req, http::status::created, {{"saved", rows}});
-    });
-  });
-  router.add(verb::post, "/api/participant/{token}/comment", [s](const Request& req, const RouteMatch& m) {
-    const auto body = parse_body(req);
-    if (!body.is_object() || !body.contains("text") || !body["text"].is_string())
-      throw HttpError(http::status::unprocessable_entity, "body must be {\"text\": string}");
-    return guarded([&] {
-      const auto row = s->store->append_comment(m.params.at("token"), body["text"].get<std::string>());
-      return json_response(req, http::status::created, {{"comment_id", row.id}, {"created_at", row.created_at}});
-    });
-  });
-  router.add(verb::post, "/api/participant/{token}/submit", [s](const Request& req, const RouteMatch& m) {
-    return guarded([&] {
-      const auto p = s->store->record_completion(m.params.at("token"));
-      return json_response(req, http::status::ok, participant_view(*s, p));
-    });
-  });
+  add_participant_routes(router, s);
 
   // --- pages ---
   router.add(verb::get, "/study/{file}", [s](const Request& req, const RouteMatch& m) { return serve_page(*s, req, m.params.at("file")); });

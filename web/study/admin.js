@@ -1,9 +1,11 @@
 // The operator's study page: create a study (instrument, groups, videos, options), make
 // participant links per group, see progress, open the results.
 import { api, el, operatorToken, setOperatorToken } from './api.js';
+import { createVideoPicker } from './video_picker.js';
 
 const $ = (id) => document.getElementById(id);
 let token = operatorToken();
+let picker = null;
 
 function linkUrl(p) { return new URL(p.link, location.origin).href; }
 
@@ -40,6 +42,8 @@ async function start() {
     $('login').classList.add('hidden');
     $('content').classList.remove('hidden');
     $('status').textContent = '';
+    picker ??= createVideoPicker({ token, picked: $('picked-videos'), trials: $('trial-list'), other: $('video-other'), otherButton: $('video-other-add') });
+    picker.load().catch((err) => { $('trial-list').textContent = `cannot list trials: ${err.message}`; });
     await renderStudies();
   } catch (err) {
     if (err.status === 401 || err.status === 403) {
@@ -58,19 +62,16 @@ $('login').addEventListener('submit', (e) => {
 
 $('create').addEventListener('submit', async (e) => {
   e.preventDefault();
-  // "title | trial:<id>", "title | survey:<id>" or "title | URL"; the server checks each plays.
-  const videos = $('videos').value.split('\n').map((l) => l.trim()).filter(Boolean).map((l) => {
-    const [title, source] = l.includes('|') ? l.split('|').map((x) => x.trim()) : ['', l];
-    if (source.startsWith('trial:')) return { title, trial: source.slice(6).trim() };
-    if (source.startsWith('survey:')) return { title, survey_video: source.slice(7).trim() };
-    return { title, url: source };
-  });
+  // The server checks that each video plays (422 naming the one that does not).
+  const videos = picker ? picker.videos() : [];
   const body = {
     title: $('study-title').value.trim(),
     instrument: $('instrument').value,
     groups: $('groups').value.split(',').map((g) => g.trim()).filter(Boolean),
     videos,
     options: { randomize_item_order: $('randomize').checked, comment: $('comment').checked,
+      ratings: videos.length ? $('ratings').value : 'once', randomize_video_order: $('randomize-videos').checked,
+      require_watched: videos.length > 0 && $('require-watched').checked,
       consent_text: $('consent-text').value, thank_you_text: $('thanks-text').value,
       required: $('all-required').checked ? 'all' : [] },
   };

@@ -72,8 +72,22 @@ function renderBoxplot() {
   $('boxplot').replaceChildren(svg);
 }
 
+// Per-video ratings: results for one video, or (empty) each participant's mean over the videos.
+const chosenVideo = () => $('video-select').value;
+
+function renderVideoChoice() {
+  const perVideo = results.ratings === 'per_video';
+  $('video-choice').classList.toggle('hidden', !perVideo);
+  if (!perVideo || $('video-select').options.length) return;
+  $('video-select').replaceChildren(el('option', { value: '' }, 'all videos (mean per participant)'),
+    ...results.videos.map((v) => el('option', { value: String(v.index) }, `${v.index + 1}. ${v.title || v.id} (watched by ${v.watched_by})`)));
+}
+
 async function load() {
-  const q = $('incomplete').checked ? '?include_incomplete=1' : '';
+  const params = new URLSearchParams();
+  if ($('incomplete').checked) params.set('include_incomplete', '1');
+  if (chosenVideo()) params.set('video', chosenVideo());
+  const q = params.size ? `?${params}` : '';
   try {
     const [r, study] = await Promise.all([api(`/api/studies/${studyId}/results${q}`, { token }),
       api(`/api/studies/${studyId}`, { token })]);
@@ -85,6 +99,7 @@ async function load() {
     const counts = Object.entries(r.participants).map(([g, n]) => `${g}: ${n}`).join(', ');
     $('summary').textContent = `${r.instrument.title} (version ${r.instrument.version}). Participants included — ${counts}. ` +
       `${study.participants} links, ${study.completed} submitted.`;
+    renderVideoChoice();
     renderTable();
     renderBoxplot();
     renderSubscales();
@@ -107,9 +122,12 @@ $('login').addEventListener('submit', (e) => {
   load();
 });
 $('incomplete').addEventListener('change', load);
+$('video-select').addEventListener('change', load);
 const fail = (err) => { $('status').textContent = err.message; $('status').className = 'error'; };
 const incomplete = () => ($('incomplete').checked ? '&include_incomplete=1' : '');
-$('export-wide').addEventListener('click', () => downloadAuthenticated(`/api/studies/${studyId}/export?format=wide${incomplete()}`, token, `study-${studyId}-wide.csv`).catch(fail));
+const videoQuery = () => (chosenVideo() ? `&video=${chosenVideo()}` : '');
+$('export-wide').addEventListener('click', () => downloadAuthenticated(`/api/studies/${studyId}/export?format=wide${incomplete()}${videoQuery()}`, token,
+  chosenVideo() ? `study-${studyId}-video${Number(chosenVideo()) + 1}-wide.csv` : `study-${studyId}-wide.csv`).catch(fail));
 $('export-long').addEventListener('click', () => downloadAuthenticated(`/api/studies/${studyId}/export?format=long`, token, `study-${studyId}-long.csv`).catch(fail));
 $('export-json').addEventListener('click', () => downloadAuthenticated(`/api/studies/${studyId}/export?format=json`, token, `study-${studyId}.json`).catch(fail));
 $('export-svg').addEventListener('click', () => {
