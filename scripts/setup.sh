@@ -16,6 +16,8 @@ APT_PACKAGES=(
   # libFuzzer targets (make fuzz, tests/fuzz): clang, its fuzzer/sanitizer runtimes, llvm-symbolizer
   clang libclang-rt-14-dev llvm
   espeak-ng ffmpeg chromium darknet
+  # tests: a text recogniser checks that stimulus videos show no text (tests/video/stimulus_test.cpp)
+  tesseract-ocr tesseract-ocr-eng
   python3 python3-onnx python3-numpy
   # real recorded sounds for the default scenarios (read in place; see config/scenarios/*.json)
   scorched3d-data minetest-data frozen-bubble-data tuxpaint-plugins-default

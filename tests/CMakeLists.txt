@@ -33,7 +33,14 @@ foreach(area_dir ${STARTLE_TEST_AREAS})
     STARTLE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
     STARTLE_DEFAULT_TEST_MODELS="${PROJECT_SOURCE_DIR}/../shared/models")
   add_dependencies(${target} startle)
-  startle_precompile(${target} <gtest/gtest.h>)
+  # One precompiled header for every test area (the same headers and flags): compiling it once
+  # instead of once per area saves minutes of an instrumented CI build.
+  if(STARTLE_PCH AND STARTLE_TEST_PCH_OWNER)
+    target_precompile_headers(${target} REUSE_FROM ${STARTLE_TEST_PCH_OWNER})
+  else()
+    startle_precompile(${target} <gtest/gtest.h>)
+    set(STARTLE_TEST_PCH_OWNER ${target})
+  endif()
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
 endforeach()
 

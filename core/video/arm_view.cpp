@@ -9,14 +9,6 @@ namespace kin = startle::kinematics;
 
 namespace {
 
-kin::ArmAngles arm_angles(kin::ArmSide side, const std::map<std::string, double>& angles) {
-  kin::ArmAngles q{};
-  const auto& names = kin::NaoModel::arm_joint_names(side);
-  for (int i = 0; i < kin::kArmJointCount; ++i)
-    if (auto it = angles.find(names[static_cast<std::size_t>(i)]); it != angles.end()) q[static_cast<std::size_t>(i)] = it->second;
-  return q;
-}
-
 // One orthographic view: `horizontal` picks the torso axis drawn to the right (y: front view,
 // x: side view), z is up.
 void draw_projection(cv::Mat& img, cv::Rect area, const std::array<kin::ArmPoints, 2>& arms, double neck_z,
@@ -46,10 +38,18 @@ void draw_projection(cv::Mat& img, cv::Rect area, const std::array<kin::ArmPoint
 
 }  // namespace
 
+kin::ArmAngles arm_angles_from(kin::ArmSide side, const std::map<std::string, double>& angles, const kin::ArmAngles& missing) {
+  kin::ArmAngles q = missing;
+  const auto& names = kin::NaoModel::arm_joint_names(side);
+  for (int i = 0; i < kin::kArmJointCount; ++i)
+    if (auto it = angles.find(names[static_cast<std::size_t>(i)]); it != angles.end()) q[static_cast<std::size_t>(i)] = it->second;
+  return q;
+}
+
 void draw_arm_view(cv::Mat& panel, const kin::NaoModel& model, const std::map<std::string, double>& angles) {
   std::array<kin::ArmPoints, 2> arms;
   for (auto side : kin::kArmSides)
-    arms[static_cast<std::size_t>(side)] = kin::forward_kinematics(model, side, arm_angles(side, angles));
+    arms[static_cast<std::size_t>(side)] = kin::forward_kinematics(model, side, arm_angles_from(side, angles));
   const double neck_z = model.lengths().neck_offset_z;
   const int h = panel.rows / 2;
   draw_projection(panel, cv::Rect(0, 0, panel.cols, h), arms, neck_z, true, "arms (front)");

@@ -25,7 +25,21 @@ int frame_count(double duration_s, int fps) {
 
 nlohmann::json VideoResult::to_json() const {
   return {{"file", file.string()}, {"mime", mime}, {"duration_s", duration_s}, {"trial_duration_s", trial_duration_s},
-          {"frames", frames}, {"encode_s", encode_s}, {"sound", sound_origin}, {"speech", speech_origin}};
+          {"frames", frames}, {"encode_s", encode_s}, {"sound", sound_origin}, {"speech", speech_origin}, {"style", style},
+          {"width", width}, {"height", height}, {"fps", fps},
+          {"encode_s_per_video_s", duration_s > 0 ? encode_s / duration_s : 0.0}};
+}
+
+std::string video_style_name(VideoStyle style) { return style == VideoStyle::stimulus ? "stimulus" : "analysis"; }
+
+VideoStyle parse_video_style(const std::string& name) {
+  if (name == "analysis") return VideoStyle::analysis;
+  if (name == "stimulus") return VideoStyle::stimulus;
+  throw VideoError("video style must be analysis or stimulus, not '" + name + "'");
+}
+
+std::string trial_video_media_name(const VideoParams& params) {
+  return (params.style == VideoStyle::stimulus ? "stimulus" : "video") + video_extension(params.encoder.format);
 }
 
 namespace {
@@ -59,7 +73,12 @@ struct ScratchDir {
 
 VideoResult encode_segments(std::vector<Segment>& segments, const fs::path& out, const VideoParams& params) {
   const auto wall = std::chrono::steady_clock::now();
-  if (params.fps < 25 || params.fps > 30) throw VideoError("video fps must be 25..30");
+  const bool stimulus = params.style == VideoStyle::stimulus;
+  const int fps = stimulus ? params.stimulus.fps : params.fps;
+  const int width = stimulus ? params.stimulus.width : params.width;
+  const int height = stimulus ? params.stimulus.height : params.height;
+  if (fps < 25 || fps > 30) throw VideoError("video fps must be 25..30");
+  if (width % 2 || height % 2 || width < 320 || height < 240) throw VideoError("video width and height must be even, at least 320x240");
   video_mime(params.encoder.format);
   std::error_code ec;
   fs::create_directories(out.parent_path().empty() ? fs::path(".") : out.parent_path(), ec);
@@ -71,8 +90,8 @@ VideoResult encode_segments(std::vector<Segment>& segments, const fs::path& out,
   std::vector<AudioCue> cues;
   int total_frames = 0;
   for (auto& s : segments) {
-    s.frames = frame_count(s.duration_s, params.fps);
-    const double start = static_cast<double>(total_frames) / params.fps;
+    s.frames = frame_count(s.duration_s, fps);
+    const double start = static_cast<double>(total_frames) / fps;
     if (s.trial) {
       auto a = trial_audio(*s.trial, params.scenario_dirs, scratch.path);
       for (auto& c : a.cues) {
@@ -86,29 +105,44 @@ VideoResult encode_segments(std::vector<Segment>& segments, const fs::path& out,
     total_frames += s.frames;
   }
   result.frames = total_frames;
-  result.duration_s = static_cast<double>(total_frames) / params.fps;
+  result.duration_s = static_cast<double>(total_frames) / fps;
+  result.style = video_style_name(params.style);
+  result.width = width;
+  result.height = height;
+  result.fps = fps;
   audio::AudioClip track;
   track.sample_rate = params.audio_rate;
   track.channels = {mix_track(params.audio_rate, result.duration_s, cues)};
   const fs::path wav = scratch.path / "track.wav";
   audio::write_wav(wav, track);
 
-  FfmpegEncoder enc(params.encoder, out, params.width, params.height, params.fps, wav);
+  FfmpegEncoder enc(params.encoder, out, width, height, fps, wav);
   const auto model = model_of(params);
+  int written = 0;
   auto check = [&] {
     if (params.cancel && params.cancel->load()) throw VideoError("video rendering cancelled");
+    if (params.on_progress) params.on_progress(static_cast<double>(written) / total_frames);
   };
   for (const auto& s : segments) {
     check();
-    if (s.trial) {
-      FrameRenderer renderer(*s.trial, model, params.width, params.height);
+    if (s.trial && stimulus) {
+      const StimulusRenderer renderer(*s.trial, model, params.stimulus);
       for (int i = 0; i < s.frames; ++i) {
         if (i % 25 == 0) check();
-        enc.write(renderer.render(static_cast<double>(i) / params.fps));
+        enc.write(renderer.render(static_cast<double>(i) / fps));
+        ++written;
+      }
+    } else if (s.trial) {
+      FrameRenderer renderer(*s.trial, model, width, height);
+      for (int i = 0; i < s.frames; ++i) {
+        if (i % 25 == 0) check();
+        enc.write(renderer.render(static_cast<double>(i) / fps));
+        ++written;
       }
     } else {
-      const cv::Mat card = render_title_card(params.width, params.height, s.title, s.subtitle);
+      const cv::Mat card = render_title_card(width, height, s.title, s.subtitle);
       for (int i = 0; i < s.frames; ++i) enc.write(card);
+      written += s.frames;
     }
   }
   enc.finish();
@@ -138,7 +172,7 @@ VideoResult render_trial_video(store::Store& store, const std::string& trial_id,
 
 VideoResult make_trial_video(store::Store& store, const std::string& trial_id, const VideoParams& params) {
   const auto tl = checked_timeline(store, trial_id, params);  // fails before any file is touched
-  const std::string name = "video" + video_extension(params.encoder.format);
+  const std::string name = trial_video_media_name(params);
   const fs::path dir = store.data_dir() / "media" / ".video-work";
   const fs::path tmp = dir / (trial_id + video_extension(params.encoder.format));
   auto r = render_trial_video(store, trial_id, tmp, params);
@@ -164,12 +198,17 @@ VideoResult render_survey_video(store::Store& store, const std::vector<std::stri
   std::vector<TrialTimeline> timelines;
   for (const auto& id : trial_ids) timelines.push_back(checked_timeline(store, id, params));
   std::vector<Segment> segments;
+  const bool neutral = params.style == VideoStyle::stimulus;
   for (std::size_t i = 0; i < timelines.size(); ++i) {
     Segment card;
-    card.title = i < titles.size() && !titles[i].empty() ? titles[i] : "Trial " + std::to_string(i + 1);
-    card.subtitle = {timelines[i].scenario.empty() ? "trial " + timelines[i].id : "scenario " + timelines[i].scenario};
+    if (neutral) {
+      card.title = i < titles.size() ? titles[i] : "";
+    } else {
+      card.title = i < titles.size() && !titles[i].empty() ? titles[i] : "Trial " + std::to_string(i + 1);
+      card.subtitle = {timelines[i].scenario.empty() ? "trial " + timelines[i].id : "scenario " + timelines[i].scenario};
+    }
     card.duration_s = params.title_card_s;
-    segments.push_back(card);
+    if (!neutral || !card.title.empty()) segments.push_back(card);
     Segment trial;
     trial.trial = &timelines[i];
     trial.duration_s = timelines[i].duration_s;

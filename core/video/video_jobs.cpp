@@ -2,6 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <random>
 
@@ -14,6 +18,8 @@ using nlohmann::json;
 
 namespace {
 
+constexpr int kWorkerNice = 10;
+
 std::string new_survey_id() {
   static std::mutex m;
   static std::mt19937_64 rng{std::random_device{}()};
@@ -21,6 +27,11 @@ std::string new_survey_id() {
   char buf[32];
   std::snprintf(buf, sizeof buf, "sv-%012llx", static_cast<unsigned long long>(rng() & 0xffffffffffffULL));
   return buf;
+}
+
+// The analysis video keeps the key it always had.
+std::string trial_key(const std::string& trial_id, VideoStyle style) {
+  return "trial:" + trial_id + (style == VideoStyle::analysis ? "" : ":" + video_style_name(style));
 }
 
 }  // namespace
@@ -56,6 +67,11 @@ void VideoJobs::enqueue(Job job) {
 }
 
 void VideoJobs::loop() {
+  // Rendering and encoding are CPU-heavy and never urgent: this thread (and so the ffmpeg it
+  // spawns, which inherits the calling thread's nice value on Linux) yields the CPU to a running
+  // trial. Failing to lower the priority only costs that courtesy.
+  if (setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), kWorkerNice) != 0)
+    spdlog::debug("video worker: cannot lower its priority");
   for (;;) {
     Job job;
     {
@@ -67,7 +83,7 @@ void VideoJobs::loop() {
       job = std::move(queue_.front());
       queue_.pop_front();
       busy_ = true;
-      status_[job.key] = {{"status", "encoding"}};
+      status_[job.key] = {{"status", "encoding"}, {"progress", 0.0}};
     }
     json result;
     try {
@@ -89,14 +105,25 @@ void VideoJobs::wait_idle() {
   idle_cv_.wait(lock, [&] { return stopping_ || (!busy_ && queue_.empty()); });
 }
 
-json VideoJobs::request_trial(const std::string& trial_id, double wait_for_done_s) {
+VideoParams VideoJobs::job_params(VideoStyle style, const std::string& key) {
+  VideoParams p = params_;
+  p.style = style;
+  p.on_progress = [this, key](double share) {
+    std::lock_guard lock(mutex_);
+    if (auto it = status_.find(key); it != status_.end() && it->second.value("status", "") == "encoding") it->second["progress"] = share;
+  };
+  return p;
+}
+
+json VideoJobs::request_trial(const std::string& trial_id, double wait_for_done_s, VideoStyle style) {
   if (!store::is_safe_name(trial_id)) throw VideoError("bad trial id '" + trial_id + "'");
   const auto trial = store_.trial(trial_id);
   if (!trial) throw VideoError("no such trial '" + trial_id + "'");
   const std::string status = trial->value("status", "");
   if (status != store::kDone && !(status == store::kRunning && wait_for_done_s > 0))
     throw VideoError("trial " + trial_id + " is '" + status + "': only completed trials have a video");
-  enqueue({"trial:" + trial_id, [this, trial_id, wait_for_done_s] {
+  const auto key = trial_key(trial_id, style);
+  enqueue({key, [this, trial_id, wait_for_done_s, params = job_params(style, key)] {
              // The trial_done event reaches the worker before (or while) the recorder commits it.
              const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_for_done_s);
              for (;;) {
@@ -104,25 +131,32 @@ json VideoJobs::request_trial(const std::string& trial_id, double wait_for_done_
                if (!t || t->value("status", "") != store::kRunning || std::chrono::steady_clock::now() > until) break;
                std::this_thread::sleep_for(std::chrono::milliseconds(100));
              }
-             auto r = make_trial_video(store_, trial_id, params_);
+             auto r = make_trial_video(store_, trial_id, params);
              json j = r.to_json();
              j["media"] = "/api/trials/" + trial_id + "/media/" + r.file.filename().string();
              j.erase("file");
              return j;
            }});
-  return trial_status(trial_id);
+  return trial_status(trial_id, style);
 }
 
-json VideoJobs::trial_status(const std::string& trial_id) {
+json VideoJobs::trial_status(const std::string& trial_id, VideoStyle style) {
+  const std::string style_name = video_style_name(style);
   {
     std::lock_guard lock(mutex_);
-    if (auto it = status_.find("trial:" + trial_id); it != status_.end()) return it->second;
+    if (auto it = status_.find(trial_key(trial_id, style)); it != status_.end()) {
+      json s = it->second;
+      s["style"] = style_name;
+      return s;
+    }
   }
+  // Made before this run: the style's media file (any format).
+  const std::string stem = style == VideoStyle::stimulus ? "stimulus." : "video.";
   for (const auto& m : store_.media_list(trial_id))
-    if (m.kind == "video")
-      return {{"status", "done"}, {"mime", m.mime}, {"bytes", m.bytes},
+    if (m.kind == "video" && m.name.rfind(stem, 0) == 0)
+      return {{"status", "done"}, {"style", style_name}, {"mime", m.mime}, {"bytes", m.bytes},
               {"media", "/api/trials/" + trial_id + "/media/" + m.name}};
-  return {{"status", "none"}};
+  return {{"status", "none"}, {"style", style_name}};
 }
 
 fs::path VideoJobs::survey_file(const std::string& id) const {
@@ -130,7 +164,7 @@ fs::path VideoJobs::survey_file(const std::string& id) const {
   return store_.data_dir() / "survey-videos" / (id + video_extension(params_.encoder.format));
 }
 
-json VideoJobs::request_survey(const std::vector<std::string>& trial_ids, const std::vector<std::string>& titles) {
+json VideoJobs::request_survey(const std::vector<std::string>& trial_ids, const std::vector<std::string>& titles, VideoStyle style) {
   if (trial_ids.empty()) throw VideoError("a survey video needs at least one trial");
   if (trial_ids.size() > 50) throw VideoError("a survey video takes at most 50 trials");
   if (titles.size() > trial_ids.size()) throw VideoError("more titles than trials");
@@ -139,8 +173,8 @@ json VideoJobs::request_survey(const std::vector<std::string>& trial_ids, const 
   for (const auto& id : trial_ids) load_timeline(store_, id);  // unknown / unfinished → error now
   const std::string id = new_survey_id();
   const fs::path out = survey_file(id);
-  enqueue({"survey:" + id, [this, trial_ids, titles, out, id] {
-             auto r = render_survey_video(store_, trial_ids, titles, out, params_);
+  enqueue({"survey:" + id, [this, trial_ids, titles, out, id, params = job_params(style, "survey:" + id)] {
+             auto r = render_survey_video(store_, trial_ids, titles, out, params);
              json j = r.to_json();
              j["file"] = "/api/survey-videos/" + id + "/file";
              j["trials"] = trial_ids;

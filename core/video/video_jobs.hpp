@@ -30,12 +30,15 @@ class VideoJobs {
   // Queues the trial's video (again, if it exists). VideoError for an unknown or unfinished
   // trial (checked now, so a request gets a clear answer). `wait_for_done_s`: a trial that is
   // still being stored (status "running") is waited for that long before giving up.
-  nlohmann::json request_trial(const std::string& trial_id, double wait_for_done_s = 0);
-  // {"status": "none"|"queued"|"encoding"|"done"|"failed", "error"?, "media"?, …}
-  nlohmann::json trial_status(const std::string& trial_id);
+  // Each style is its own job and media file (video.webm, stimulus.webm …).
+  nlohmann::json request_trial(const std::string& trial_id, double wait_for_done_s = 0, VideoStyle style = VideoStyle::analysis);
+  // {"status": "none"|"queued"|"encoding"|"done"|"failed", "style", "progress" (0..1, while
+  // encoding), "error"?, "media"?, …}
+  nlohmann::json trial_status(const std::string& trial_id, VideoStyle style = VideoStyle::analysis);
 
   // Queues a survey video; returns its status (with the new "id").
-  nlohmann::json request_survey(const std::vector<std::string>& trial_ids, const std::vector<std::string>& titles);
+  nlohmann::json request_survey(const std::vector<std::string>& trial_ids, const std::vector<std::string>& titles,
+                                VideoStyle style = VideoStyle::analysis);
   std::optional<nlohmann::json> survey_status(const std::string& id);  // nullopt: unknown id
   std::filesystem::path survey_file(const std::string& id) const;      // where it is (or will be)
   const VideoParams& params() const { return params_; }
@@ -49,6 +52,8 @@ class VideoJobs {
     std::function<nlohmann::json()> run;
   };
   void enqueue(Job job);
+  // The params of one job: its style, and progress reported into the job's status.
+  VideoParams job_params(VideoStyle style, const std::string& key);
   void loop();
 
   store::Store& store_;

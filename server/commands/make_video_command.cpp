@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct Options {
-  std::string trial, trials, titles, scenario, data_dir, out, config;
+  std::string trial, trials, titles, scenario, data_dir, out, config, style = "analysis";
   std::uint64_t seed = 1;
   bool store = false;
   std::vector<std::string> overrides;
@@ -57,6 +57,12 @@ int run(const Options& o) {
   using namespace startle;
   const int modes = !o.trial.empty() + !o.trials.empty() + !o.scenario.empty();
   if (modes != 1) throw cli::UsageError("give exactly one of --trial, --trials, --scenario");
+  video::VideoStyle style{};
+  try {
+    style = video::parse_video_style(o.style);
+  } catch (const video::VideoError& e) {
+    throw cli::UsageError(std::string("--style: ") + e.what());
+  }
   if (!o.titles.empty() && o.trials.empty()) throw cli::UsageError("--titles goes with --trials");
   if (o.out.empty() && !o.trials.empty()) throw cli::UsageError("--trials needs --out");
   if (o.out.empty() && !o.trial.empty() && !o.store) throw cli::UsageError("--trial needs --out or --store");
@@ -65,6 +71,16 @@ int run(const Options& o) {
   const fs::path data_dir = o.data_dir.empty() ? fs::path(cfg.at("server.data_dir").get<std::string>()) : fs::path(o.data_dir);
   auto settings = server::video_settings(cfg);
   settings.params.scenario_dirs.push_back(data_dir / "scenarios");
+  settings.params.style = style;
+  // An output file's extension chooses the format (F.mp4: H.264 + AAC), else video.format.
+  if (!o.out.empty()) {
+    const auto ext = fs::path(o.out).extension().string();
+    if (ext == ".mp4" || ext == ".webm") {
+      settings.params.encoder.format = ext.substr(1);
+    } else {
+      throw cli::UsageError("--out must end in .mp4 or .webm");
+    }
+  }
   store::Store store(data_dir);
 
   json result;
@@ -77,6 +93,7 @@ int run(const Options& o) {
   } else {
     const std::string id = o.scenario.empty() ? o.trial : run_and_store(cfg, store, o);
     result["trial_id"] = id;
+    result["trial"] = id;
     if (!o.scenario.empty() || o.store) {
       r = video::make_trial_video(store, id, settings.params);
       result["media"] = r.file.string();
@@ -90,7 +107,7 @@ int run(const Options& o) {
     }
   }
   result.update(r.to_json());
-  result["fps"] = settings.params.fps;
+  result["style"] = o.style;
   result["data_dir"] = data_dir.string();
   if (!o.json)
     std::cout << "wrote " << r.file.string() << ": " << r.duration_s << " s (" << r.frames << " frames; trials "
@@ -105,11 +122,13 @@ startle::cli::CommandRegistration registration{{"", "make-video", "Make a trial 
   auto o = std::make_shared<Options>();
   app.add_option("--trial", o->trial, "a stored trial's id");
   app.add_option("--trials", o->trials, "survey video: comma-separated trial ids, each after a title card");
-  app.add_option("--titles", o->titles, "survey video: comma-separated title card texts");
+  app.add_option("--titles", o->titles, "survey video: comma-separated title card texts (stimulus style: cards only with these)");
   app.add_option("--scenario", o->scenario, "run this scenario on SimRobot, store the trial, make its video");
   app.add_option("--seed", o->seed, "seed of the scenario trial");
   app.add_option("--data-dir", o->data_dir, "the store's data directory (default: server.data_dir)");
-  app.add_option("--out", o->out, "output file (.webm or .mp4, as video.format)");
+  app.add_option("--out", o->out, "output file: .mp4 (H.264 + AAC) or .webm (VP9 + Opus)");
+  app.add_option("--style", o->style, "analysis (camera view, boxes, arm drawing, captions) or stimulus (the rendered robot, no text)")
+      ->check(CLI::IsMember({"analysis", "stimulus"}));
   app.add_flag("--store", o->store, "also store it as the trial's video media (--trial)");
   startle::cli::add_config_options(app, o->config, o->overrides);
   startle::cli::add_json_flag(app, o->json);

@@ -1,6 +1,7 @@
 #include "server/video/study_video_resolver.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,11 +31,17 @@ std::vector<std::string> path_segments(const std::string& path) {
 StudyVideoSource trial_video(const std::string& field, const std::string& id, const std::string& media_name,
                              store::Store& store) {
   if (!store::is_safe_name(id) || !store.has_trial(id)) throw StudyVideoError(field, "no trial '" + id + "'");
+  // A trial named without a file plays its stimulus video when it has one (what a survey
+  // shows), else its analysis video.
+  std::optional<StudyVideoSource> found;
   for (const auto& m : store.media_list(id)) {
     if (m.kind != "video" || (!media_name.empty() && m.name != media_name)) continue;
     if (!std::filesystem::is_regular_file(m.path)) continue;
-    return {false, "", m.path, m.mime};
+    const bool stimulus = m.name.rfind("stimulus.", 0) == 0;
+    if (!found || stimulus) found = StudyVideoSource{false, "", m.path, m.mime};
+    if (stimulus) break;
   }
+  if (found) return *found;
   if (!media_name.empty()) throw StudyVideoError(field, "trial '" + id + "' has no video named '" + media_name + "'");
   throw StudyVideoError(field, "trial '" + id + "' has no video yet (make one with POST /api/trials/" + id + "/video)");
 }

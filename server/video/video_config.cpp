@@ -14,6 +14,16 @@ VideoSettings video_settings(const config::Config& cfg) {
   p.height = v.at("height").get<int>();
   if (p.width % 2 || p.height % 2) throw video::VideoError("video.width and video.height must be even");
   p.title_card_s = v.at("title_card_s").get<double>();
+  const auto& st = v.at("stimulus");
+  p.stimulus.width = st.at("width").get<int>();
+  p.stimulus.height = st.at("height").get<int>();
+  if (p.stimulus.width % 2 || p.stimulus.height % 2) throw video::VideoError("video.stimulus.width and height must be even");
+  p.stimulus.fps = st.at("fps").get<int>();
+  const auto& cam = st.at("camera");
+  p.stimulus.camera_azimuth_deg = cam.at("azimuth_deg").get<double>();
+  p.stimulus.camera_elevation_deg = cam.at("elevation_deg").get<double>();
+  p.stimulus.camera_distance_m = cam.at("distance_m").get<double>();
+  p.stimulus.camera_fov_deg = cam.at("fov_deg").get<double>();
   p.max_trial_s = v.at("max_trial_s").get<double>();
   p.encoder.program = v.at("ffmpeg").get<std::string>();
   p.encoder.format = v.at("format").get<std::string>();

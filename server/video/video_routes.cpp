@@ -7,6 +7,7 @@
 #include "core/video/video_jobs.hpp"
 #include "server/api/request_body.hpp"
 #include "server/http/file_response.hpp"
+#include "server/http/http_util.hpp"
 #include "server/video/study_video_resolver.hpp"
 #include "server/video/video_config.hpp"
 
@@ -69,6 +70,15 @@ std::vector<std::string> string_list(const json& body, const std::string& key, b
   return out;
 }
 
+video::VideoStyle style_of(const json& value) {
+  try {
+    if (!value.is_string()) throw video::VideoError("video style must be a string");
+    return video::parse_video_style(value.get<std::string>());
+  } catch (const video::VideoError& e) {
+    throw HttpError(http::status::bad_request, e.what(), {{"known", {"analysis", "stimulus"}}});
+  }
+}
+
 }  // namespace
 
 study::StudyVideoResolver add_video_routes(Router& r, ApiContext& ctx, pipeline::EventBus& bus, const config::Config& cfg) {
@@ -80,8 +90,14 @@ study::StudyVideoResolver add_video_routes(Router& r, ApiContext& ctx, pipeline:
     require_enabled(*service);
     const auto& id = m.params.at("id");
     check_trial(ctx, id);
+    // An empty body or {} is the analysis style; {"style": "stimulus"} the rendered robot.
+    const json body = req.body().empty() ? json::object() : json_body(req);
+    if (!body.is_object()) throw HttpError(http::status::bad_request, "the body must be a JSON object, e.g. {\"style\": \"stimulus\"}");
+    for (auto it = body.begin(); it != body.end(); ++it)
+      if (it.key() != "style") throw HttpError(http::status::bad_request, "unknown field '" + it.key() + "'", {{"known", {"style"}}});
+    const auto style = style_of(body.value("style", json("analysis")));
     try {
-      auto s = service->jobs.request_trial(id);
+      auto s = service->jobs.request_trial(id, 0, style);
       s["trial_id"] = id;
       return json_response(req, http::status::accepted, s);
     } catch (const video::VideoError& e) {
@@ -94,7 +110,9 @@ study::StudyVideoResolver add_video_routes(Router& r, ApiContext& ctx, pipeline:
     const auto& id = m.params.at("id");
     if (!store::is_safe_name(id) || !ctx.store.has_trial(id))
       throw HttpError(http::status::not_found, "no such trial", {{"id", id}});
-    auto s = service->jobs.trial_status(id);
+    const auto q = parse_query(m.query);
+    const auto it = q.find("style");
+    auto s = service->jobs.trial_status(id, style_of(json(it == q.end() ? "analysis" : it->second)));
     s["trial_id"] = id;
     return json_response(req, http::status::ok, s);
   });
@@ -104,15 +122,16 @@ study::StudyVideoResolver add_video_routes(Router& r, ApiContext& ctx, pipeline:
     require_enabled(*service);
     const json body = json_body(req);
     for (auto it = body.begin(); it != body.end(); ++it)
-      if (it.key() != "trials" && it.key() != "titles")
-        throw HttpError(http::status::bad_request, "unknown field '" + it.key() + "'", {{"known", {"trials", "titles"}}});
+      if (it.key() != "trials" && it.key() != "titles" && it.key() != "style")
+        throw HttpError(http::status::bad_request, "unknown field '" + it.key() + "'", {{"known", {"trials", "titles", "style"}}});
+    const auto style = style_of(body.value("style", json("analysis")));
     const auto trials = string_list(body, "trials", true);
     const auto titles = string_list(body, "titles", false);
     if (trials.empty() || trials.size() > 50) throw HttpError(http::status::bad_request, "'trials' must list 1 to 50 trial ids");
     if (titles.size() > trials.size()) throw HttpError(http::status::bad_request, "more titles than trials");
     for (const auto& id : trials) check_trial(ctx, id);
     try {
-      return json_response(req, http::status::accepted, service->jobs.request_survey(trials, titles));
+      return json_response(req, http::status::accepted, service->jobs.request_survey(trials, titles, style));
     } catch (const video::VideoError& e) {
       throw HttpError(http::status::bad_request, e.what());
     }

@@ -115,5 +115,40 @@ TEST(StudyVideos, VideosThatPlayNothingAreRefusedNamingTheField) {
   EXPECT_EQ(site.f.http->get("/api/studies", HttpClient::auth(site.f.token())).json()["studies"].size(), 1u);
 }
 
+TEST(StudyVideos, ATrialWithAStimulusVideoPlaysThatOneAndWatchingUnlocksItsItems) {
+  StudyVideoSite site;
+  const std::string stimulus = std::string("\x1a\x45\xdf\xa3", 4) + std::string(3000, 's');
+  site.f.app->store().add_media("t-with-video", "stimulus.webm", "video", "video/webm", stimulus);
+  const auto made = site.f.http->post_json(
+      "/api/studies",
+      {{"title", "Videos"}, {"instrument", "startle_fear_module"}, {"groups", {"expert"}},
+       {"videos", {{{"title", "Reaction 1"}, {"trial", "t-with-video"}}}},
+       {"options", {{"ratings", "per_video"}, {"require_watched", true}}}},
+      site.f.token());
+  ASSERT_EQ(made.status, 201) << made.body;
+  const auto people = site.f.http->post_json("/api/studies/" + made.json()["id"].dump() + "/participants", {{"group", "expert"}},
+                                             site.f.token());
+  const std::string token = people.json()["participants"][0]["token"];
+  const std::string base = "/api/participant/" + token;
+  // The survey sees the rendered robot, not the analysis view with its captions.
+  EXPECT_EQ(site.f.http->get(base + "/videos/0").body, stimulus);
+
+  ASSERT_EQ(site.f.http->post_json(base + "/consent", json::object()).status, 200);
+  const auto early = site.f.http->post_json(base + "/answers", {{"item", "Q1"}, {"value", 3}, {"video", 0}});
+  EXPECT_EQ(early.status, 422) << early.body;
+  EXPECT_NE(early.json()["error"].get<std::string>().find("to the end"), std::string::npos);
+  EXPECT_EQ(site.f.http->post_json(base + "/answers", {{"item", "Q1"}, {"value", 3}}).status, 422);  // no video named
+  EXPECT_EQ(site.f.http->post_json(base + "/videos/1/watched", json::object()).status, 404);
+  EXPECT_EQ(site.f.http->post_json(base + "/answers", {{"item", "Q1"}, {"value", 3}, {"video", "0"}}).status, 422);
+  const auto watched = site.f.http->post_json(base + "/videos/0/watched", json::object());
+  ASSERT_EQ(watched.status, 200) << watched.body;
+  EXPECT_EQ(watched.json()["video"], 0);
+  EXPECT_EQ(site.f.http->get(base).json()["videos"][0]["watched"], true);
+  const auto saved = site.f.http->post_json(base + "/answers", {{"answers", {{{"item", "Q1"}, {"value", 3}}}}, {"video", 0}});
+  ASSERT_EQ(saved.status, 201) << saved.body;
+  EXPECT_EQ(saved.json()["saved"][0]["video"], 0);
+  EXPECT_EQ(site.f.http->get(base).json()["video_answers"]["0"]["Q1"], 3);
+}
+
 }  // namespace
 }  // namespace startle::test

@@ -17,24 +17,13 @@
 #include "core/video/video_error.hpp"
 #include "core/video/video_jobs.hpp"
 #include "tests/support/test_env.hpp"
+#include "tests/video/programs.hpp"
 #include "tests/video/synthetic_trial.hpp"
 
 namespace startle::test {
 namespace {
 namespace fs = std::filesystem;
 using video::VideoError;
-
-bool have_program(const std::string& name) { return std::system(("command -v " + name + " >/dev/null 2>&1").c_str()) == 0; }
-
-std::string run_capture(const std::string& cmd) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return out;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  pclose(p);
-  return out;
-}
 
 video::VideoParams small_params() {
   video::VideoParams p;

@@ -1,5 +1,7 @@
 // Stored trials, newest first, filtered by session, scenario and verdict; each links to its
-// replay page.
+// replay page and can be made into a video (either style) from its row.
+import { videoMaker } from './video_maker.js';
+
 export class History {
   constructor(root, rest) {
     this.root = root;
@@ -49,6 +51,9 @@ export class History {
       first.append(link);
       tr.append(first);
       for (const c of cells) { const td = document.createElement('td'); td.textContent = c; tr.append(td); }
+      const video = document.createElement('td');
+      if (t.status === 'done') video.append(videoMaker(this.rest, t.id));
+      tr.append(video);
       return tr;
     }));
     this.root.querySelector('#history-total').textContent = `${r.total} trial(s)`;

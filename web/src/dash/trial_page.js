@@ -4,6 +4,7 @@ import { Rest, mediaUrl } from './rest.js';
 import { getToken } from './token.js';
 import { TrialView } from './trial_view.js';
 import { loadRobotModel } from './robot_model.js';
+import { videoMaker } from './video_maker.js';
 
 const rest = new Rest(getToken);
 const id = new URLSearchParams(location.search).get('id');
@@ -23,6 +24,12 @@ async function main() {
   await view.loadStored(t);
   showSeed(t);
   if (t.status !== 'done' && t.status !== 'aborted') root.dataset.done = t.status;
+  if (t.status === 'done') {
+    const maker = videoMaker(rest, t.id, { player: true, canMake: Boolean(getToken()) });
+    document.getElementById('video-maker').replaceChildren(maker);
+    document.getElementById('video-panel').hidden = false;
+    maker.refresh().catch((err) => { status.textContent = `video: ${err.message}`; });
+  }
   const list = document.getElementById('media-list');
   list.replaceChildren(...t.media.map((m) => {
     const li = document.createElement('li');
