@@ -5,7 +5,7 @@
 // order is reversed watches (skipping to the end does not count), rates each video and submits;
 // the exports show each answer's video, its position in that participant's order and when it was
 // watched, and the results split by video.
-import { assert, launchBrowser, newPage, screenshot, startServer } from './support/harness.mjs';
+import { assert, launchBrowser, newPage, poll, screenshot, startServer } from './support/harness.mjs';
 
 const TOKEN = 'study-videos-operator-token-0123456789';
 const auth = { Authorization: `Bearer ${TOKEN}` };
@@ -18,16 +18,6 @@ async function call(server, path, { method = 'GET', body, headers = {} } = {}) {
   let json = null;
   try { json = JSON.parse(text); } catch { /* CSV */ }
   return { status: res.status, json, text, type: res.headers.get('content-type') };
-}
-
-async function poll(what, fn, timeoutMs) {
-  const deadline = Date.now() + timeoutMs;
-  for (;;) {
-    const v = await fn();
-    if (v) return v;
-    if (Date.now() > deadline) throw new Error(`timed out waiting for ${what}`);
-    await new Promise((r) => setTimeout(r, 250));
-  }
 }
 
 function parseCsv(text) {

@@ -7,7 +7,7 @@
 import { execFileSync } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { assert, binary, launchBrowser, newPage, screenshot, startServer } from './support/harness.mjs';
+import { assert, binary, launchBrowser, newPage, poll, screenshot, startServer } from './support/harness.mjs';
 
 const TOKEN = 'video-test-operator-token-0123456789';
 const auth = { Authorization: `Bearer ${TOKEN}` };
@@ -21,16 +21,6 @@ async function call(server, path, { method = 'GET', body, headers = {} } = {}) {
   let json = null;
   try { json = JSON.parse(text); } catch { /* not JSON */ }
   return { status: res.status, json, text, headers: res.headers };
-}
-
-async function poll(what, fn, timeoutMs) {
-  const deadline = Date.now() + timeoutMs;
-  for (;;) {
-    const v = await fn();
-    if (v) return v;
-    if (Date.now() > deadline) throw new Error(`timed out waiting for ${what}`);
-    await new Promise((r) => setTimeout(r, 250));
-  }
 }
 
 // Runs the scenario on the server's fear module; the trial's id once it is stored as done.

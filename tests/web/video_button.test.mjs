@@ -3,7 +3,7 @@
 // video.stimulus size — 640x360 here to keep the test short; the 1280x720 default is checked by
 // tests/video/stimulus_test.cpp — and as long as the trial); in the dashboard's history the same
 // trial's row makes its analysis video and links it.
-import { assert, launchBrowser, newPage, screenshot, startServer } from './support/harness.mjs';
+import { assert, launchBrowser, newPage, poll, screenshot, startServer } from './support/harness.mjs';
 
 const TOKEN = 'video-button-operator-token-0123456789';
 const auth = { Authorization: `Bearer ${TOKEN}` };
@@ -26,14 +26,10 @@ try {
   const run = await call(server, '/api/scenarios/dog_bark/run', { method: 'POST', body: { seed: 3 } });
   assert(run.status === 202, `scenario run answered ${run.status}: ${run.text}`);
   const id = run.json.trial_id;
-  const deadline = Date.now() + 120000;
-  let trial = null;
-  while (Date.now() < deadline) {
-    trial = (await call(server, `/api/trials/${id}`)).json;
-    if (trial && trial.status === 'done') break;
-    await new Promise((r) => setTimeout(r, 250));
-  }
-  assert(trial.status === 'done', `trial done (${trial.status})`);
+  const trial = await poll(`trial ${id} done`, async () => {
+    const t = (await call(server, `/api/trials/${id}`)).json;
+    return t && t.status === 'done' ? t : null;
+  }, 120000);
   const trialSeconds = trial.timings_ms.total_ms / 1000;
 
   // Bad style names are refused before anything is queued.

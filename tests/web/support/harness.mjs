@@ -75,6 +75,17 @@ export async function screenshot(page, name) {
 
 export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
+// Calls `fn` every 250 ms until it returns something truthy (returned), or throws after timeoutMs.
+export async function poll(what, fn, timeoutMs) {
+  const deadline = Date.now() + timeoutMs;
+  for (;;) {
+    const v = await fn();
+    if (v) return v;
+    if (Date.now() > deadline) throw new Error(`timed out waiting for ${what}`);
+    await sleep(250);
+  }
+}
+
 // One JSON REST call to a test server (with the operator token when given): {status, json},
 // json null when the body is not JSON.
 export async function api(server, path, { method = 'GET', body, token } = {}) {
