@@ -20,8 +20,14 @@ all: build
 setup:
 	./scripts/setup.sh
 
+# Ninja, not Make: Make finishes one target before it starts the next, so both cores go idle at
+# every library's link and no test compiles before the server links; Ninja schedules objects of
+# every target at once. A build directory that an earlier configure made with another generator
+# keeps it (CMake refuses to switch generators in place).
+GENERATOR = $(if $(wildcard $(1)/CMakeCache.txt),,-G Ninja)
+
 configure:
-	cmake -S . -B $(BUILD_DIR) $(CMAKE_FLAGS)
+	cmake -S . -B $(BUILD_DIR) $(call GENERATOR,$(BUILD_DIR)) $(CMAKE_FLAGS)
 
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
@@ -43,7 +49,7 @@ test: setup build web
 FUZZ_SECONDS ?= 600
 FUZZ_BUILD_DIR ?= build-fuzz
 fuzz-build:
-	nice -n 10 cmake -S tests/fuzz -B $(FUZZ_BUILD_DIR) -DCMAKE_CXX_COMPILER=clang++
+	nice -n 10 cmake -S tests/fuzz -B $(FUZZ_BUILD_DIR) $(call GENERATOR,$(FUZZ_BUILD_DIR)) -DCMAKE_CXX_COMPILER=clang++
 	nice -n 10 cmake --build $(FUZZ_BUILD_DIR) -j $(JOBS)
 
 fuzz: setup fuzz-build

@@ -9,7 +9,7 @@ SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
 
 APT_PACKAGES=(
-  build-essential cmake pkg-config git ca-certificates
+  build-essential cmake ninja-build pkg-config git ca-certificates
   libeigen3-dev libopencv-dev libboost1.81-dev nlohmann-json3-dev libsqlite3-dev sqlite3
   libsndfile1-dev libfftw3-dev libsamplerate0-dev libcli11-dev libspdlog-dev
   libgtest-dev libbenchmark-dev

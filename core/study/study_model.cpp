@@ -53,6 +53,7 @@ json study_video_to_json(const StudyVideo& v) {
   json j = {{"title", v.title}};
   if (!v.trial.empty()) {
     j["trial"] = v.trial;
+    if (v.camera) j["source"] = "camera";
   } else if (!v.survey_video.empty()) {
     j["survey_video"] = v.survey_video;
   } else {
@@ -62,7 +63,7 @@ json study_video_to_json(const StudyVideo& v) {
 }
 
 std::string study_video_id(const StudyVideo& v) {
-  if (!v.trial.empty()) return "trial:" + v.trial;
+  if (!v.trial.empty()) return "trial:" + v.trial + (v.camera ? "/camera" : "");
   if (!v.survey_video.empty()) return "survey_video:" + v.survey_video;
   return v.url;
 }
@@ -104,16 +105,22 @@ StudyDefinition parse_study_definition(const json& doc, const Instrument& instru
     for (std::size_t i = 0; i < doc["videos"].size(); ++i) {
       const auto where = "definition.videos[" + std::to_string(i) + "]";
       const auto& v = doc["videos"][i];
-      check_keys(where, v, {"title", "url", "trial", "survey_video"});
+      check_keys(where, v, {"title", "url", "trial", "survey_video", "source"});
       const int sources = int(v.contains("url")) + int(v.contains("trial")) + int(v.contains("survey_video"));
       if (sources != 1) fail(where, "needs exactly one of 'url', 'trial' or 'survey_video'");
       StudyVideo video{text(v, "title", where, false, 300), text(v, "url", where, false, 2000),
-                       text(v, "trial", where, false, 128), text(v, "survey_video", where, false, 128)};
+                       text(v, "trial", where, false, 128), text(v, "survey_video", where, false, 128), false};
       if (v.contains("url") && !acceptable_url(video.url))
         fail(where + ".url", "must be a path on this server (/…) or an http(s) URL");
       if (v.contains("trial") && !store::is_safe_name(video.trial)) fail(where + ".trial", "must be a trial id");
       if (v.contains("survey_video") && !store::is_safe_name(video.survey_video))
         fail(where + ".survey_video", "must be a survey video id");
+      if (v.contains("source")) {
+        const auto source = text(v, "source", where, true, 16);
+        if (source != "render" && source != "camera") fail(where + ".source", "must be \"render\" or \"camera\"");
+        if (!v.contains("trial")) fail(where + ".source", "only a stored trial has a source (\"trial\": \"<id>\")");
+        video.camera = source == "camera";
+      }
       d.videos.push_back(video);
     }
   }

@@ -11,7 +11,8 @@
 namespace startle::study {
 
 // A video participants watch. Exactly one source: `url` (a path on this server or an http(s)
-// URL), `trial` (a stored trial's rendered video) or `survey_video` (a survey video's id). The
+// URL), `trial` (a stored trial's rendered video, or with "source": "camera" its webcam
+// recording) or `survey_video` (a survey video's id). The
 // server checks at creation that a trial or survey video exists and serves video, and serves it
 // to participants through their own link (server/study).
 struct StudyVideo {
@@ -19,6 +20,7 @@ struct StudyVideo {
   std::string url;
   std::string trial;
   std::string survey_video;
+  bool camera = false;  // with `trial`: its webcam recording (camera.webm), not its rendering
 };
 
 // When participants rate: once after watching every video, or the items again after each video

@@ -10,10 +10,9 @@
 #include <csignal>
 #include <cstring>
 #include <ctime>
-#include <fstream>
-#include <sstream>
 #include <vector>
 
+#include "core/video/tool_process.hpp"
 #include "core/video/video_error.hpp"
 
 extern char** environ;
@@ -132,15 +131,7 @@ FfmpegEncoder::~FfmpegEncoder() {
   fs::remove(log_, ec);
 }
 
-std::string FfmpegEncoder::log_tail() const {
-  std::ifstream in(log_);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string s = ss.str();
-  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
-  if (s.size() > 600) s = "…" + s.substr(s.size() - 600);
-  return s;
-}
+std::string FfmpegEncoder::log_tail() const { return log_tail_of(log_); }
 
 void FfmpegEncoder::fail(const std::string& what) {
   if (fd_ >= 0) {

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "core/audio/audio_io.hpp"
+#include "core/video/camera_recording.hpp"
 #include "core/kinematics/nao_model.hpp"
 #include "core/video/frame_renderer.hpp"
 #include "core/video/trial_audio.hpp"
@@ -38,6 +39,14 @@ VideoStyle parse_video_style(const std::string& name) {
   throw VideoError("video style must be analysis or stimulus, not '" + name + "'");
 }
 
+std::string video_source_name(VideoSource source) { return source == VideoSource::camera ? "camera" : "render"; }
+
+VideoSource parse_video_source(const std::string& name) {
+  if (name == "render") return VideoSource::render;
+  if (name == "camera") return VideoSource::camera;
+  throw VideoError("video source must be render or camera, not '" + name + "'");
+}
+
 std::string trial_video_media_name(const VideoParams& params) {
   return (params.style == VideoStyle::stimulus ? "stimulus" : "video") + video_extension(params.encoder.format);
 }
@@ -49,6 +58,7 @@ struct Segment {
   std::string title;
   std::vector<std::string> subtitle;
   const TrialTimeline* trial = nullptr;
+  std::filesystem::path camera;  // set: the trial's webcam recording instead of its rendering
   double duration_s = 0;
   int frames = 0;
 };
@@ -92,7 +102,13 @@ VideoResult encode_segments(std::vector<Segment>& segments, const fs::path& out,
   for (auto& s : segments) {
     s.frames = frame_count(s.duration_s, fps);
     const double start = static_cast<double>(total_frames) / fps;
-    if (s.trial) {
+    if (s.trial && !s.camera.empty()) {
+      if (auto sound = camera_audio(params.encoder, s.camera, params.audio_rate, scratch.path))
+        cues.push_back({std::move(*sound), start, 1.0f});
+      result.sound_origin = "camera";
+      result.speech_origin = "camera";
+      result.trial_duration_s += s.duration_s;
+    } else if (s.trial) {
       auto a = trial_audio(*s.trial, params.scenario_dirs, scratch.path);
       for (auto& c : a.cues) {
         c.start_s += start;
@@ -125,7 +141,14 @@ VideoResult encode_segments(std::vector<Segment>& segments, const fs::path& out,
   };
   for (const auto& s : segments) {
     check();
-    if (s.trial && stimulus) {
+    if (s.trial && !s.camera.empty()) {
+      CameraFrames camera(s.camera, width, height);
+      for (int i = 0; i < s.frames; ++i) {
+        if (i % 25 == 0) check();
+        enc.write(camera.at(static_cast<double>(i) / fps));
+        ++written;
+      }
+    } else if (s.trial && stimulus) {
       const StimulusRenderer renderer(*s.trial, model, params.stimulus);
       for (int i = 0; i < s.frames; ++i) {
         if (i % 25 == 0) check();
@@ -152,6 +175,14 @@ VideoResult encode_segments(std::vector<Segment>& segments, const fs::path& out,
   return result;
 }
 
+// The trial's stored webcam recording; VideoError naming the trial when it has none.
+fs::path camera_file(store::Store& store, const std::string& trial_id) {
+  const auto m = store.media(trial_id, kCameraMediaName);
+  if (!m || !fs::is_regular_file(m->path))
+    throw VideoError("trial " + trial_id + " has no camera video (record it with the dashboard's \"record camera\")");
+  return m->path;
+}
+
 TrialTimeline checked_timeline(store::Store& store, const std::string& id, const VideoParams& params) {
   auto tl = load_timeline(store, id);
   if (tl.duration_s > params.max_trial_s)
@@ -176,17 +207,20 @@ VideoResult make_trial_video(store::Store& store, const std::string& trial_id, c
   const fs::path dir = store.data_dir() / "media" / ".video-work";
   const fs::path tmp = dir / (trial_id + video_extension(params.encoder.format));
   auto r = render_trial_video(store, trial_id, tmp, params);
-  try {
-    const auto m = store.add_media_file(trial_id, name, "video", r.mime, tmp);
-    r.file = m.path;
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
-  }
-  std::error_code ec;
-  fs::remove(tmp, ec);
+  r.file = store_video_media(store, trial_id, name, r.mime, tmp).path;
   return r;
+}
+
+store::MediaInfo store_video_media(store::Store& store, const std::string& trial_id, const std::string& name,
+                                   const std::string& mime, const fs::path& made) {
+  struct RemoveMade {
+    const fs::path& path;
+    ~RemoveMade() {
+      std::error_code ec;
+      fs::remove(path, ec);
+    }
+  } remove{made};
+  return store.add_media_file(trial_id, name, "video", mime, made);
 }
 
 VideoResult render_survey_video(store::Store& store, const std::vector<std::string>& trial_ids,
@@ -197,6 +231,7 @@ VideoResult render_survey_video(store::Store& store, const std::vector<std::stri
   if (!(params.title_card_s >= 0.5 && params.title_card_s <= 10)) throw VideoError("title card length must be 0.5..10 s");
   std::vector<TrialTimeline> timelines;
   for (const auto& id : trial_ids) timelines.push_back(checked_timeline(store, id, params));
+  const fs::path scratch_dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
   std::vector<Segment> segments;
   const bool neutral = params.style == VideoStyle::stimulus;
   for (std::size_t i = 0; i < timelines.size(); ++i) {
@@ -212,6 +247,11 @@ VideoResult render_survey_video(store::Store& store, const std::vector<std::stri
     Segment trial;
     trial.trial = &timelines[i];
     trial.duration_s = timelines[i].duration_s;
+    if (params.source == VideoSource::camera) {
+      trial.camera = camera_file(store, trial_ids[i]);
+      trial.duration_s = probe_video(params.encoder, trial.camera, scratch_dir).duration_s;
+      if (!(trial.duration_s > 0)) throw VideoError("trial " + trial_ids[i] + "'s camera video is empty");
+    }
     segments.push_back(trial);
   }
   return encode_segments(segments, out, params);

@@ -21,11 +21,18 @@ enum class VideoStyle { analysis, stimulus };
 std::string video_style_name(VideoStyle style);
 VideoStyle parse_video_style(const std::string& name);  // VideoError for another name
 
+// What a survey video shows of each trial: the rendering (of the style), or the trial's webcam
+// recording (camera.webm, core/video/camera_recording.hpp) at the style's size, with its sound.
+enum class VideoSource { render, camera };
+std::string video_source_name(VideoSource source);
+VideoSource parse_video_source(const std::string& name);  // VideoError for another name
+
 struct VideoParams {
   VideoStyle style = VideoStyle::analysis;
   int fps = 25;                     // analysis style
   int width = 640, height = 480;    // analysis style
   StimulusOptions stimulus;         // stimulus style: its own size, rate and camera
+  VideoSource source = VideoSource::render;  // survey videos
   int audio_rate = 48000;
   double title_card_s = 2.5;        // survey video: per trial
   double max_trial_s = 300;         // longer stored trials are refused (absurd sizes)
@@ -57,6 +64,10 @@ VideoResult render_trial_video(store::Store& store, const std::string& trial_id,
                                const VideoParams& params);
 // The trial media name of a style's video: "video.webm" / "stimulus.mp4" …
 std::string trial_video_media_name(const VideoParams& params);
+// Stores the finished work file `made` as the trial's media `name` (kind "video") and removes
+// it, also when storing fails.
+store::MediaInfo store_video_media(store::Store& store, const std::string& trial_id, const std::string& name,
+                                   const std::string& mime, const std::filesystem::path& made);
 // Renders and stores it as the trial's media trial_video_media_name() (kind "video").
 VideoResult make_trial_video(store::Store& store, const std::string& trial_id, const VideoParams& params);
 

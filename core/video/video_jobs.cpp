@@ -7,9 +7,12 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <random>
 
+#include "core/video/camera_recording.hpp"
 #include "core/video/trial_timeline.hpp"
+#include "core/video/trial_video.hpp"
 #include "core/video/video_error.hpp"
 
 namespace startle::video {
@@ -164,16 +167,23 @@ fs::path VideoJobs::survey_file(const std::string& id) const {
   return store_.data_dir() / "survey-videos" / (id + video_extension(params_.encoder.format));
 }
 
-json VideoJobs::request_survey(const std::vector<std::string>& trial_ids, const std::vector<std::string>& titles, VideoStyle style) {
+json VideoJobs::request_survey(const std::vector<std::string>& trial_ids, const std::vector<std::string>& titles, VideoStyle style,
+                               VideoSource source) {
   if (trial_ids.empty()) throw VideoError("a survey video needs at least one trial");
   if (trial_ids.size() > 50) throw VideoError("a survey video takes at most 50 trials");
   if (titles.size() > trial_ids.size()) throw VideoError("more titles than trials");
   for (const auto& t : titles)
     if (t.size() > 200) throw VideoError("a title is longer than 200 characters");
   for (const auto& id : trial_ids) load_timeline(store_, id);  // unknown / unfinished → error now
+  if (source == VideoSource::camera)
+    for (const auto& id : trial_ids)
+      if (!store_.media(id, kCameraMediaName))
+        throw VideoError("trial " + id + " has no camera video (record it with the dashboard's \"record camera\")");
   const std::string id = new_survey_id();
   const fs::path out = survey_file(id);
-  enqueue({"survey:" + id, [this, trial_ids, titles, out, id, params = job_params(style, "survey:" + id)] {
+  auto params = job_params(style, "survey:" + id);
+  params.source = source;
+  enqueue({"survey:" + id, [this, trial_ids, titles, out, id, params] {
              auto r = render_survey_video(store_, trial_ids, titles, out, params);
              json j = r.to_json();
              j["file"] = "/api/survey-videos/" + id + "/file";
@@ -200,6 +210,47 @@ std::optional<json> VideoJobs::survey_status(const std::string& id) {
   if (fs::is_regular_file(f, ec))
     return json{{"id", id}, {"status", "done"}, {"bytes", fs::file_size(f, ec)}, {"file", "/api/survey-videos/" + id + "/file"}};
   return std::nullopt;
+}
+
+json VideoJobs::request_camera(const std::string& trial_id, const fs::path& upload, double start_s, double duration_s) {
+  // Removes the upload when the job is done with it (or never runs).
+  struct RemoveUpload {
+    explicit RemoveUpload(fs::path p) : path(std::move(p)) {}
+    RemoveUpload(const RemoveUpload&) = delete;
+    RemoveUpload& operator=(const RemoveUpload&) = delete;
+    fs::path path;
+    ~RemoveUpload() {
+      std::error_code ec;
+      if (!path.empty()) fs::remove(path, ec);
+    }
+  };
+  auto owned = std::make_shared<RemoveUpload>(upload);
+  if (!store::is_safe_name(trial_id) || !store_.has_trial(trial_id)) throw VideoError("no such trial '" + trial_id + "'");
+  if (!(std::isfinite(start_s) && start_s >= 0)) throw VideoError("start_s must be a time >= 0 s");
+  if (!(std::isfinite(duration_s) && duration_s > 0 && duration_s <= params_.max_trial_s + 10))
+    throw VideoError("duration_s must be > 0 and at most video.max_trial_s + 10 s");
+  const std::string key = "camera:" + trial_id;
+  enqueue({key, [this, trial_id, owned, start_s, duration_s] {
+             const fs::path dir = store_.data_dir() / "media" / ".video-work";
+             fs::create_directories(dir);
+             const fs::path tmp = dir / (trial_id + "-camera.webm");
+             const auto p = trim_camera_recording(params_.encoder, owned->path, tmp, start_s, duration_s, dir);
+             store_video_media(store_, trial_id, kCameraMediaName, "video/webm", tmp);
+             return json{{"media", "/api/trials/" + trial_id + "/media/" + kCameraMediaName}, {"duration_s", p.duration_s},
+                         {"width", p.width}, {"height", p.height}, {"audio", p.has_audio}};
+           }});
+  return camera_status(trial_id);
+}
+
+json VideoJobs::camera_status(const std::string& trial_id) {
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = status_.find("camera:" + trial_id); it != status_.end()) return it->second;
+  }
+  if (store::is_safe_name(trial_id))
+    if (const auto m = store_.media(trial_id, kCameraMediaName))
+      return {{"status", "done"}, {"bytes", m->bytes}, {"media", "/api/trials/" + trial_id + "/media/" + kCameraMediaName}};
+  return {{"status", "none"}};
 }
 
 }  // namespace startle::video

@@ -37,11 +37,20 @@ class VideoJobs {
   nlohmann::json trial_status(const std::string& trial_id, VideoStyle style = VideoStyle::analysis);
 
   // Queues a survey video; returns its status (with the new "id").
+  // source camera: each trial's camera.webm (VideoError now when a trial has none).
   nlohmann::json request_survey(const std::vector<std::string>& trial_ids, const std::vector<std::string>& titles,
-                                VideoStyle style = VideoStyle::analysis);
+                                VideoStyle style = VideoStyle::analysis, VideoSource source = VideoSource::render);
   std::optional<nlohmann::json> survey_status(const std::string& id);  // nullopt: unknown id
   std::filesystem::path survey_file(const std::string& id) const;      // where it is (or will be)
   const VideoParams& params() const { return params_; }
+
+  // A webcam recording of the trial uploaded to `upload` (this takes the file over and removes
+  // it when done): queued to be cut to [start_s, start_s + duration_s) and stored as the trial's
+  // camera.webm. VideoError now for an unknown trial or a bad span.
+  nlohmann::json request_camera(const std::string& trial_id, const std::filesystem::path& upload, double start_s,
+                                double duration_s);
+  // {"status": "none"|"queued"|"encoding"|"done"|"failed", "error"?, "media"?, "duration_s"?}
+  nlohmann::json camera_status(const std::string& trial_id);
 
   // Blocks until nothing is queued or running (tests, shutdown).
   void wait_idle();

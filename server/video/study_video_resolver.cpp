@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/video/camera_recording.hpp"
 #include "core/video/ffmpeg_encoder.hpp"
 
 namespace startle::server {
@@ -37,11 +38,15 @@ StudyVideoSource trial_video(const std::string& field, const std::string& id, co
   for (const auto& m : store.media_list(id)) {
     if (m.kind != "video" || (!media_name.empty() && m.name != media_name)) continue;
     if (!std::filesystem::is_regular_file(m.path)) continue;
+    // The webcam recording plays only when asked for ("source": "camera").
+    if (media_name.empty() && m.name == video::kCameraMediaName) continue;
     const bool stimulus = m.name.rfind("stimulus.", 0) == 0;
     if (!found || stimulus) found = StudyVideoSource{false, "", m.path, m.mime};
     if (stimulus) break;
   }
   if (found) return *found;
+  if (media_name == video::kCameraMediaName)
+    throw StudyVideoError(field, "trial '" + id + "' has no camera video (record it with the dashboard's \"record camera\")");
   if (!media_name.empty()) throw StudyVideoError(field, "trial '" + id + "' has no video named '" + media_name + "'");
   throw StudyVideoError(field, "trial '" + id + "' has no video yet (make one with POST /api/trials/" + id + "/video)");
 }
@@ -60,6 +65,7 @@ StudyVideoSource survey_video(const std::string& field, const std::string& id, v
 }  // namespace
 
 StudyVideoSource resolve_study_video(const startle::study::StudyVideo& v, store::Store& store, video::VideoJobs& jobs) {
+  if (!v.trial.empty() && v.camera) return trial_video("trial", v.trial, video::kCameraMediaName, store);
   if (!v.trial.empty()) return trial_video("trial", v.trial, "", store);
   if (!v.survey_video.empty()) return survey_video("survey_video", v.survey_video, jobs);
   if (v.url.rfind("http://", 0) == 0 || v.url.rfind("https://", 0) == 0) return {true, v.url, {}, ""};

@@ -8,6 +8,7 @@
 #include "server/api/request_body.hpp"
 #include "server/http/file_response.hpp"
 #include "server/http/http_util.hpp"
+#include "server/video/camera_upload.hpp"
 #include "server/video/study_video_resolver.hpp"
 #include "server/video/video_config.hpp"
 
@@ -70,6 +71,15 @@ std::vector<std::string> string_list(const json& body, const std::string& key, b
   return out;
 }
 
+video::VideoSource source_of(const json& value) {
+  try {
+    if (!value.is_string()) throw video::VideoError("video source must be a string");
+    return video::parse_video_source(value.get<std::string>());
+  } catch (const video::VideoError& e) {
+    throw HttpError(http::status::bad_request, e.what(), {{"known", {"render", "camera"}}});
+  }
+}
+
 video::VideoStyle style_of(const json& value) {
   try {
     if (!value.is_string()) throw video::VideoError("video style must be a string");
@@ -122,19 +132,49 @@ study::StudyVideoResolver add_video_routes(Router& r, ApiContext& ctx, pipeline:
     require_enabled(*service);
     const json body = json_body(req);
     for (auto it = body.begin(); it != body.end(); ++it)
-      if (it.key() != "trials" && it.key() != "titles" && it.key() != "style")
-        throw HttpError(http::status::bad_request, "unknown field '" + it.key() + "'", {{"known", {"trials", "titles", "style"}}});
+      if (it.key() != "trials" && it.key() != "titles" && it.key() != "style" && it.key() != "source")
+        throw HttpError(http::status::bad_request, "unknown field '" + it.key() + "'",
+                        {{"known", {"trials", "titles", "style", "source"}}});
     const auto style = style_of(body.value("style", json("analysis")));
+    const auto source = source_of(body.value("source", json("render")));
     const auto trials = string_list(body, "trials", true);
     const auto titles = string_list(body, "titles", false);
     if (trials.empty() || trials.size() > 50) throw HttpError(http::status::bad_request, "'trials' must list 1 to 50 trial ids");
     if (titles.size() > trials.size()) throw HttpError(http::status::bad_request, "more titles than trials");
     for (const auto& id : trials) check_trial(ctx, id);
     try {
-      return json_response(req, http::status::accepted, service->jobs.request_survey(trials, titles, style));
+      return json_response(req, http::status::accepted, service->jobs.request_survey(trials, titles, style, source));
+    } catch (const video::VideoError& e) {
+      throw HttpError(source == video::VideoSource::camera ? http::status::unprocessable_entity : http::status::bad_request, e.what());
+    }
+  });
+
+  // The dashboard's webcam recording of a trial (see camera_upload.hpp); the cut is queued on the
+  // video worker and stored as the trial's camera.webm.
+  r.add(V::post, "/api/trials/{id}/camera", [&ctx, service](const Request& req, const RouteMatch& m) {
+    ctx.auth.require(req);
+    require_enabled(*service);
+    const auto& id = m.params.at("id");
+    if (!store::is_safe_name(id) || !ctx.store.has_trial(id))
+      throw HttpError(http::status::not_found, "no such trial", {{"id", id}});
+    const auto upload = read_camera_upload(req, m.query, ctx.store.data_dir() / "media" / ".video-work");
+    try {
+      auto s = service->jobs.request_camera(id, upload.file, upload.start_s, upload.duration_s);
+      s["trial_id"] = id;
+      return json_response(req, http::status::accepted, s);
     } catch (const video::VideoError& e) {
       throw HttpError(http::status::bad_request, e.what());
     }
+  });
+
+  r.add(V::get, "/api/trials/{id}/camera", [&ctx, service](const Request& req, const RouteMatch& m) {
+    ctx.auth.require_read(req);
+    const auto& id = m.params.at("id");
+    if (!store::is_safe_name(id) || !ctx.store.has_trial(id))
+      throw HttpError(http::status::not_found, "no such trial", {{"id", id}});
+    auto s = service->jobs.camera_status(id);
+    s["trial_id"] = id;
+    return json_response(req, http::status::ok, s);
   });
 
   r.add(V::get, "/api/survey-videos/{id}", [&ctx, service](const Request& req, const RouteMatch& m) {

@@ -1,6 +1,6 @@
 // The study form's video picker: stored trials listed with a preview (their rendered video, made
 // on request when there is none yet), added to the study in the order picked, each with the
-// title participants see. Survey videos and outside URLs can still be added by id or address.
+// title participants see; a trial filmed by the webcam can be added as filmed. Survey videos and outside URLs can still be added by id or address.
 import { ApiError, api, el } from './api.js';
 import { Rest } from '../dash/rest.js';
 
@@ -51,6 +51,16 @@ export function createVideoPicker({ token, picked, trials, other, otherButton })
     slot.replaceChildren(el('video', { src: URL.createObjectURL(blob), controls: true, preload: 'metadata', class: 'preview' }));
   }
 
+  // A trial filmed by the dashboard's webcam can be shown as filmed instead of rendered.
+  function offerCamera(trial, toolbar) {
+    api(`/api/trials/${encodeURIComponent(trial.id)}/camera`, { token }).then((s) => {
+      if (s.status !== 'done') return;
+      toolbar.append(el('button', { type: 'button', class: 'secondary small add-camera-button',
+        title: 'the webcam recording of this trial instead of the rendered robot',
+        onclick: () => add({ trial: trial.id, source: 'camera' }, `trial:${trial.id}/camera`) }, 'Add camera video'));
+    }).catch(() => {});
+  }
+
   async function loadTrials() {
     const { trials: list } = await api('/api/trials?status=done&limit=50', { token });
     trials.replaceChildren();
@@ -66,6 +76,7 @@ export function createVideoPicker({ token, picked, trials, other, otherButton })
           }) }, 'Preview'),
           el('button', { type: 'button', class: 'secondary small add-button', onclick: () => add({ trial: t.id }, `trial:${t.id}`) }, 'Add')),
         slot));
+      offerCamera(t, trials.lastElementChild.querySelector('.toolbar'));
     }
   }
 

@@ -51,10 +51,14 @@ export async function startServer({ extraArgs = [], dataDir, port } = {}) {
     } };
 }
 
-export async function launchBrowser() {
-  return chromium.launch({ executablePath: '/usr/bin/chromium', args: chromiumArgs,
+// `args`: more Chromium switches (e.g. fakeMediaArgs).
+export async function launchBrowser({ args = [] } = {}) {
+  return chromium.launch({ executablePath: '/usr/bin/chromium', args: [...chromiumArgs, ...args],
     headless: true });
 }
+
+// Chromium's fake webcam and microphone (a moving test pattern and a beep), allowed without asking.
+export const fakeMediaArgs = ['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream'];
 
 // A page that records console errors and page errors into `errors`.
 export async function newPage(browser, viewport = { width: 1280, height: 800 }) {

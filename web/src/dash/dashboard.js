@@ -10,6 +10,7 @@ import { Controls } from './controls.js';
 import { ScenarioLibrary } from './scenarios.js';
 import { History } from './history.js';
 import { loadRobotModel } from './robot_model.js';
+import { CameraRecorder } from './camera_recorder.js';
 
 const rest = new Rest(getToken);
 const log = document.getElementById('messages');
@@ -68,6 +69,40 @@ function catchUpSoon(state) {
   return catchingUp;
 }
 
+const camera = new CameraRecorder(rest, { onMessage: say, onStored: () => refreshHistorySoon() });
+cameraToggle(document.getElementById('record-camera'), camera);
+
+// The "record camera" checkbox: asks for the webcam, shows its preview and says what happens.
+function cameraToggle(box, recorder) {
+  const label = document.getElementById('camera-toggle');
+  const state = document.getElementById('camera-state');
+  const preview = document.getElementById('camera-preview');
+  box.addEventListener('change', async () => {
+    if (!box.checked) {
+      recorder.stop();
+      preview.srcObject = null;
+      preview.hidden = true;
+      state.textContent = '';
+      label.dataset.state = 'off';
+      return;
+    }
+    label.dataset.state = 'starting';
+    try {
+      await recorder.start();
+      preview.srcObject = recorder.stream;
+      preview.hidden = false;
+      preview.play().catch(() => {});
+      state.textContent = 'recording: each trial is kept from 1 s before its sound';
+      label.dataset.state = 'on';
+    } catch (err) {
+      box.checked = false;
+      state.textContent = `no camera: ${err.message}`;
+      label.dataset.state = 'off';
+      say(`camera: ${err.message}`, true);
+    }
+  });
+}
+
 let historyTimer = null;
 function refreshHistorySoon() {
   clearTimeout(historyTimer);
@@ -101,6 +136,7 @@ new WsClient({
     }
     if (m.type === 'frame' && (m.view === -1 || !m.trial)) return;  // live view: the binary half follows
     if (m.type === 'error') { say(`stream: ${m.error}`, true); return; }
+    camera.handle(m);
     if (view.handle(m)) {
       if (m.type === 'trial_started') say(`trial ${m.trial} started (${m.scenario || m.source})`);
       if (m.type === 'trial_done' || m.type === 'trial_aborted') {

@@ -30,6 +30,7 @@ async function main() {
     document.getElementById('video-panel').hidden = false;
     maker.refresh().catch((err) => { status.textContent = `video: ${err.message}`; });
   }
+  showCamera(t.id).catch((err) => { document.getElementById('camera-status').textContent = `camera: ${err.message}`; });
   const list = document.getElementById('media-list');
   list.replaceChildren(...t.media.map((m) => {
     const li = document.createElement('li');
@@ -47,6 +48,29 @@ async function main() {
   }));
   status.textContent = `${t.events.length} events replayed`;
   root.dataset.loaded = 'yes';
+}
+
+// The webcam recording (dashboard "record camera"): played when stored, followed while the
+// server is still cutting it (an upload arrives just after the trial ends).
+async function showCamera(trialId) {
+  const panel = document.getElementById('camera-panel');
+  const text = document.getElementById('camera-status');
+  const video = document.getElementById('camera-video');
+  for (;;) {
+    const s = await rest.get(`/api/trials/${encodeURIComponent(trialId)}/camera`);
+    panel.dataset.state = s.status;
+    if (s.status === 'none') return;
+    panel.hidden = false;
+    if (s.status === 'done') {
+      video.src = s.media;
+      video.hidden = false;
+      text.textContent = 'filmed by the dashboard\'s webcam, from 1 s before the sound to the end of the trial';
+      return;
+    }
+    if (s.status === 'failed') { text.textContent = `the camera video could not be stored: ${s.error}`; text.className = 'error'; return; }
+    text.textContent = `camera video: ${s.status}…`;
+    await new Promise((resolve) => setTimeout(resolve, 1000));
+  }
 }
 
 // The trial's seed (stored with it) and, for a scenario trial, a replay: the same scenario with
