@@ -171,15 +171,22 @@ std::vector<Candidate> decode_nanodet(const DetectorSpec& spec, const std::vecto
     if (!cls_by_n.count(n) || !reg_by_n.count(n)) shape_error(spec, outs, expected);
     const float* cls = cls_by_n[n]->ptr<float>();
     const float* reg = reg_by_n[n]->ptr<float>();
+    // Multi-label, as NanoDet's own post-processing (GFL): its class scores are independent
+    // sigmoids, so a cell scores every class it may show, and each class above the threshold is
+    // a candidate of its own. Keeping only the best class per cell drops e.g. a dog at 0.31
+    // where the same cell says cat at 0.56 (class-wise NMS keeps both boxes).
     for (int i = 0; i < n; ++i) {
+      const float* scores = cls + static_cast<std::size_t>(i) * nc;
       float best = 0;
-      const int c = best_class(cls + static_cast<std::size_t>(i) * nc, nc, best);
+      best_class(scores, nc, best);
       if (best < thr) continue;
       const float cx = (i % gw + 0.5f) * stride, cy = (i / gw + 0.5f) * stride;
       const float* r = reg + static_cast<std::size_t>(i) * 4 * bins;
       const float l = dfl_distance(r, bins) * stride, t = dfl_distance(r + bins, bins) * stride;
       const float rt = dfl_distance(r + 2 * bins, bins) * stride, b = dfl_distance(r + 3 * bins, bins) * stride;
-      out.push_back({cv::Rect2f(cx - l, cy - t, l + rt, t + b), best, c});
+      const cv::Rect2f box(cx - l, cy - t, l + rt, t + b);
+      for (int c = 0; c < nc; ++c)
+        if (scores[c] >= thr) out.push_back({box, scores[c], c});
     }
   }
   if (cls_by_n.size() != spec.strides.size() || reg_by_n.size() != spec.strides.size()) shape_error(spec, outs, expected);

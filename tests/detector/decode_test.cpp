@@ -117,3 +117,22 @@ TEST(DecodeNanodet, DistributionRegressionAroundCellCentres) {
   EXPECT_THROW(decode_outputs(s, {cls16, reg16}, 0.5f), DetectorError);
   EXPECT_THROW(decode_outputs(s, {tensor({1, 10, 85})}, 0.5f), DetectorError);
 }
+
+TEST(DecodeNanodet, EveryClassAboveTheThresholdIsACandidateOfItsOwn) {
+  auto s = spec_with(ModelFormat::nanodet, 3, 32);
+  s.strides = {32};
+  s.reg_max = 3;
+  cv::Mat cls = tensor({1, 1, 3}), reg = tensor({1, 1, 16});
+  // One cell: class 0 at 0.56 ("cat"), class 2 at 0.31 ("dog"), class 1 below the threshold.
+  cls.ptr<float>()[0] = 0.56f;
+  cls.ptr<float>()[1] = 0.2f;
+  cls.ptr<float>()[2] = 0.31f;
+  const auto c = decode_outputs(s, {cls, reg}, 0.3f);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].class_id, 0);
+  EXPECT_FLOAT_EQ(c[0].score, 0.56f);
+  EXPECT_EQ(c[1].class_id, 2);
+  EXPECT_FLOAT_EQ(c[1].score, 0.31f);
+  EXPECT_EQ(c[0].box, c[1].box);  // the cell's one box
+  EXPECT_TRUE(decode_outputs(s, {cls, reg}, 0.6f).empty());
+}
