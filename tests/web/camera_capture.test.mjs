@@ -35,8 +35,10 @@ try {
     return s.status === 'done' ? s : null;
   }, 120000);
   console.log(`# trial ${trialSeconds.toFixed(2)} s, camera video ${camera.duration_s.toFixed(2)} s (${camera.width}x${camera.height})`);
-  // 1 s before the onset + the trial + the 0.5 s tail, give or take the stream's delay.
-  assert(camera.duration_s >= trialSeconds + 1.2 && camera.duration_s <= trialSeconds + 2.5,
+  // 1 s before the onset + the trial + the 0.5 s tail (+1.5 s), give or take the stream's delay:
+  // the page dates the onset by the earliest event, so a slow start of the stream under load
+  // shortens the pre-roll by that delay, a late timer lengthens the tail.
+  assert(camera.duration_s >= trialSeconds + 1.0 && camera.duration_s <= trialSeconds + 2.5,
     `camera video ${camera.duration_s} s for a ${trialSeconds} s trial (expected ~${(trialSeconds + 1.5).toFixed(2)} s)`);
   assert(camera.width > 0 && camera.height > 0 && camera.audio === true, `camera video has picture and sound (${JSON.stringify(camera)})`);
   await page.waitForFunction(() => [...document.querySelectorAll('#messages li')].some((li) => /camera: trial .* uploaded/.test(li.textContent)));
