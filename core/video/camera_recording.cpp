@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/audio/audio_io.hpp"
+#include "core/video/scratch_file.hpp"
 #include "core/video/tool_process.hpp"
 #include "core/video/video_error.hpp"
 
@@ -36,14 +37,6 @@ std::string read_all(const fs::path& f) {
   return ss.str();
 }
 
-struct ScratchFile {
-  fs::path path;
-  ~ScratchFile() {
-    std::error_code ec;
-    if (!path.empty()) fs::remove(path, ec);
-  }
-};
-
 fs::path scratch_name(const fs::path& scratch, const std::string& stem, const std::string& ext) {
   static std::atomic<int> counter{0};
   return scratch / (".camera-" + stem + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ext);
@@ -52,15 +45,15 @@ fs::path scratch_name(const fs::path& scratch, const std::string& stem, const st
 }  // namespace
 
 VideoProbe probe_video(const EncoderOptions& encoder, const fs::path& file, const fs::path& scratch) {
-  ScratchFile out{scratch_name(scratch, "probe", ".json")};
+  ScratchFile out(scratch_name(scratch, "probe", ".json"));
   const auto r = run_tool({ffprobe_program(encoder.program), "-v", "error", "-show_entries",
                            "format=duration:stream=codec_type,width,height", "-of", "json", file.string()},
-                          scratch, out.path);
+                          scratch, out.path());
   if (!r.ok()) throw VideoError("not a video ffmpeg can read" + (r.log_tail.empty() ? "" : ": " + r.log_tail));
   VideoProbe p;
   bool video = false;
   try {
-    const auto j = nlohmann::json::parse(read_all(out.path));
+    const auto j = nlohmann::json::parse(read_all(out.path()));
     for (const auto& s : j.value("streams", nlohmann::json::array())) {
       const std::string type = s.value("codec_type", "");
       if (type == "video" && !video) {
@@ -84,7 +77,7 @@ VideoProbe trim_camera_recording(const EncoderOptions& encoder, const fs::path& 
   if (!(std::isfinite(start_s) && start_s >= 0)) throw VideoError("the start must be a time ≥ 0 s");
   if (!(std::isfinite(duration_s) && duration_s > 0)) throw VideoError("the duration must be > 0 s");
   const fs::path partial = out.parent_path() / (out.stem().string() + ".partial.webm");
-  ScratchFile cleanup{partial};
+  ScratchFile cleanup(partial);
   // -ss after -i: ffmpeg decodes up to the start instead of seeking, exact on MediaRecorder's
   // files, whose WebM has no cues to seek with.
   const auto r = run_tool({encoder.program, "-hide_banner", "-nostdin", "-loglevel", "error", "-y", "-i", in.string(),
@@ -109,19 +102,19 @@ VideoProbe trim_camera_recording(const EncoderOptions& encoder, const fs::path& 
   if (!(p.duration_s > 0)) throw VideoError("the recording holds no video from " + seconds(start_s) + " s");
   fs::rename(partial, out, ec);
   if (ec) throw VideoError("cannot store the camera video: " + ec.message());
-  cleanup.path.clear();
+  cleanup.release();
   return p;
 }
 
 std::optional<audio::AudioClip> camera_audio(const EncoderOptions& encoder, const fs::path& file, int rate,
                                              const fs::path& scratch) {
   if (!probe_video(encoder, file, scratch).has_audio) return std::nullopt;
-  ScratchFile wav{scratch_name(scratch, "audio", ".wav")};
+  ScratchFile wav(scratch_name(scratch, "audio", ".wav"));
   const auto r = run_tool({encoder.program, "-hide_banner", "-nostdin", "-loglevel", "error", "-y", "-i", file.string(),
-                           "-vn", "-ac", "1", "-ar", std::to_string(rate), "-c:a", "pcm_s16le", "-f", "wav", wav.path.string()},
+                           "-vn", "-ac", "1", "-ar", std::to_string(rate), "-c:a", "pcm_s16le", "-f", "wav", wav.path().string()},
                           scratch);
   if (!r.ok()) throw VideoError("cannot read the camera video's sound" + (r.log_tail.empty() ? "" : ": " + r.log_tail));
-  return audio::read_audio(wav.path);
+  return audio::read_audio(wav.path());
 }
 
 CameraFrames::CameraFrames(const fs::path& file, int width, int height) : width_(width), height_(height) {

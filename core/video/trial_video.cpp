@@ -12,6 +12,7 @@
 #include "core/video/camera_recording.hpp"
 #include "core/kinematics/nao_model.hpp"
 #include "core/video/frame_renderer.hpp"
+#include "core/video/scratch_file.hpp"
 #include "core/video/trial_audio.hpp"
 #include "core/video/trial_timeline.hpp"
 #include "core/video/video_error.hpp"
@@ -213,13 +214,7 @@ VideoResult make_trial_video(store::Store& store, const std::string& trial_id, c
 
 store::MediaInfo store_video_media(store::Store& store, const std::string& trial_id, const std::string& name,
                                    const std::string& mime, const fs::path& made) {
-  struct RemoveMade {
-    const fs::path& path;
-    ~RemoveMade() {
-      std::error_code ec;
-      fs::remove(path, ec);
-    }
-  } remove{made};
+  const ScratchFile remove(made);
   return store.add_media_file(trial_id, name, "video", mime, made);
 }
 

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "core/video/camera_recording.hpp"
+#include "core/video/scratch_file.hpp"
 #include "core/video/trial_timeline.hpp"
 #include "core/video/trial_video.hpp"
 #include "core/video/video_error.hpp"
@@ -213,18 +214,8 @@ std::optional<json> VideoJobs::survey_status(const std::string& id) {
 }
 
 json VideoJobs::request_camera(const std::string& trial_id, const fs::path& upload, double start_s, double duration_s) {
-  // Removes the upload when the job is done with it (or never runs).
-  struct RemoveUpload {
-    explicit RemoveUpload(fs::path p) : path(std::move(p)) {}
-    RemoveUpload(const RemoveUpload&) = delete;
-    RemoveUpload& operator=(const RemoveUpload&) = delete;
-    fs::path path;
-    ~RemoveUpload() {
-      std::error_code ec;
-      if (!path.empty()) fs::remove(path, ec);
-    }
-  };
-  auto owned = std::make_shared<RemoveUpload>(upload);
+  // The upload goes when the job is done with it (or never runs).
+  auto owned = std::make_shared<ScratchFile>(upload);
   if (!store::is_safe_name(trial_id) || !store_.has_trial(trial_id)) throw VideoError("no such trial '" + trial_id + "'");
   if (!(std::isfinite(start_s) && start_s >= 0)) throw VideoError("start_s must be a time >= 0 s");
   if (!(std::isfinite(duration_s) && duration_s > 0 && duration_s <= params_.max_trial_s + 10))
@@ -234,7 +225,7 @@ json VideoJobs::request_camera(const std::string& trial_id, const fs::path& uplo
              const fs::path dir = store_.data_dir() / "media" / ".video-work";
              fs::create_directories(dir);
              const fs::path tmp = dir / (trial_id + "-camera.webm");
-             const auto p = trim_camera_recording(params_.encoder, owned->path, tmp, start_s, duration_s, dir);
+             const auto p = trim_camera_recording(params_.encoder, owned->path(), tmp, start_s, duration_s, dir);
              store_video_media(store_, trial_id, kCameraMediaName, "video/webm", tmp);
              return json{{"media", "/api/trials/" + trial_id + "/media/" + kCameraMediaName}, {"duration_s", p.duration_s},
                          {"width", p.width}, {"height", p.height}, {"audio", p.has_audio}};

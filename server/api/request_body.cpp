@@ -72,6 +72,20 @@ std::optional<std::int64_t> optional_integer(const json& body, const std::string
   return v;
 }
 
+double parse_double_field(const std::string& name, const std::string& text, double min, double max) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size()) throw HttpError(http::status::bad_request, "'" + name + "' must be a number");
+  if (!(v >= min && v <= max))
+    throw HttpError(http::status::bad_request, "'" + name + "' out of range", {{"min", min}, {"max", max}});
+  return v;
+}
+
 bool is_multipart(const Request& req) { return media_type(req) == "multipart/form-data"; }
 
 std::vector<FormPart> multipart_body(const Request& req) {

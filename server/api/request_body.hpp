@@ -26,6 +26,10 @@ std::optional<double> optional_number(const nlohmann::json& body, const std::str
 std::optional<std::int64_t> optional_integer(const nlohmann::json& body, const std::string& key, std::int64_t min,
                                              std::int64_t max);
 
+// A number sent as text (a form field, a query parameter): 400 naming `name` when it is not a
+// whole number text or lies outside [min, max].
+double parse_double_field(const std::string& name, const std::string& text, double min, double max);
+
 struct FormPart {
   std::string name;
   std::string filename;  // empty for plain fields

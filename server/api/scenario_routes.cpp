@@ -27,20 +27,6 @@ std::optional<std::uint64_t> parse_seed(const std::string& text) {
   return v;
 }
 
-double parse_double_field(const std::string& name, const std::string& text, double min, double max) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size()) throw HttpError(http::status::bad_request, "'" + name + "' must be a number");
-  if (!(v >= min && v <= max))
-    throw HttpError(http::status::bad_request, "'" + name + "' out of range", {{"min", min}, {"max", max}});
-  return v;
-}
-
 }  // namespace
 
 void add_scenario_routes(Router& r, ApiContext& ctx) {

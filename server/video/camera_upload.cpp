@@ -4,6 +4,7 @@
 #include <fstream>
 #include <random>
 
+#include "server/api/request_body.hpp"
 #include "server/http/http_util.hpp"
 
 namespace startle::server {
@@ -22,16 +23,7 @@ bool looks_like_video(const std::string& body) {
 double seconds_param(const std::map<std::string, std::string>& q, const std::string& key, double max) {
   const auto it = q.find(key);
   if (it == q.end()) throw HttpError(http::status::bad_request, "query parameter '" + key + "' is required (seconds)");
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(it->second, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != it->second.size()) throw HttpError(http::status::bad_request, "'" + key + "' must be a number of seconds");
-  if (!(v >= 0 && v <= max)) throw HttpError(http::status::bad_request, "'" + key + "' out of range", {{"min", 0}, {"max", max}});
-  return v;
+  return parse_double_field(key, it->second, 0, max);
 }
 
 std::string fresh_name() {

@@ -71,22 +71,23 @@ std::vector<std::string> string_list(const json& body, const std::string& key, b
   return out;
 }
 
-video::VideoSource source_of(const json& value) {
+// A string field parsed by `parse` (which throws VideoError for an unknown name): 400 naming the known ones.
+template <class Parse>
+auto named_value(const json& value, const char* what, Parse parse, std::initializer_list<const char*> known) {
   try {
-    if (!value.is_string()) throw video::VideoError("video source must be a string");
-    return video::parse_video_source(value.get<std::string>());
+    if (!value.is_string()) throw video::VideoError(std::string(what) + " must be a string");
+    return parse(value.get<std::string>());
   } catch (const video::VideoError& e) {
-    throw HttpError(http::status::bad_request, e.what(), {{"known", {"render", "camera"}}});
+    throw HttpError(http::status::bad_request, e.what(), {{"known", std::vector<std::string>(known.begin(), known.end())}});
   }
 }
 
+video::VideoSource source_of(const json& value) {
+  return named_value(value, "video source", video::parse_video_source, {"render", "camera"});
+}
+
 video::VideoStyle style_of(const json& value) {
-  try {
-    if (!value.is_string()) throw video::VideoError("video style must be a string");
-    return video::parse_video_style(value.get<std::string>());
-  } catch (const video::VideoError& e) {
-    throw HttpError(http::status::bad_request, e.what(), {{"known", {"analysis", "stimulus"}}});
-  }
+  return named_value(value, "video style", video::parse_video_style, {"analysis", "stimulus"});
 }
 
 }  // namespace
