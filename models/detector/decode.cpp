@@ -151,45 +151,66 @@ float dfl_distance(const float* logits, int bins) {
   return acc / sum;
 }
 
+}  // namespace
+
+// One level of a GFL head: per cell `nc` class probabilities (sigmoid applied) at `scores` and
+// 4 x `bins` side-distribution logits at `reg`, rows `stride_s` and `stride_r` floats apart.
+// Multi-label, as NanoDet's own post-processing (GFL): its class scores are independent
+// sigmoids, so a cell scores every class it may show, and each class above the threshold is a
+// candidate of its own. Keeping only the best class per cell drops e.g. a dog at 0.31 where the
+// same cell says cat at 0.56 (class-wise NMS keeps both boxes).
+void decode_gfl_level(const float* scores, std::size_t stride_s, const float* reg, std::size_t stride_r, int n, int nc,
+                      int class_offset, int bins, int stride, int gw, float thr, std::vector<Candidate>& out) {
+  for (int i = 0; i < n; ++i) {
+    const float* sc = scores + static_cast<std::size_t>(i) * stride_s;
+    float best = 0;
+    best_class(sc, nc, best);
+    if (best < thr) continue;
+    const float cx = (i % gw + 0.5f) * stride, cy = (i / gw + 0.5f) * stride;
+    const float* r = reg + static_cast<std::size_t>(i) * stride_r;
+    const float l = dfl_distance(r, bins) * stride, t = dfl_distance(r + bins, bins) * stride;
+    const float rt = dfl_distance(r + 2 * bins, bins) * stride, b = dfl_distance(r + 3 * bins, bins) * stride;
+    const cv::Rect2f box(cx - l, cy - t, l + rt, t + b);
+    for (int c = 0; c < nc; ++c)
+      if (sc[c] >= thr) out.push_back({box, sc[c], class_offset + c});
+  }
+}
+
+namespace {
+
+// NanoDet: per stride a 1xNx(classes) score and a 1xNx(4 x bins) distribution output; with a
+// trained extra head (spec.extra_head) also per stride an Nx(extra classes + 4 x bins) output
+// holding both. Outputs are told apart by their width, levels by their cell count.
 std::vector<Candidate> decode_nanodet(const DetectorSpec& spec, const std::vector<cv::Mat>& outs, float thr) {
-  const int nc = static_cast<int>(spec.class_names.size());
+  const int nc = spec.base_classes(), ne = spec.extra_classes;
   const int bins = spec.reg_max + 1;
-  const std::string expected = "per stride a 1xNx" + std::to_string(nc) + " class-score and a 1xNx" +
-                               std::to_string(4 * bins) + " box-distribution output (N = cells at that stride)";
-  std::map<int, const cv::Mat*> cls_by_n, reg_by_n;
+  std::string expected = "per stride a 1xNx" + std::to_string(nc) + " class-score and a 1xNx" + std::to_string(4 * bins) +
+                         " box-distribution output (N = cells at that stride)";
+  if (ne > 0) expected += ", and an Nx" + std::to_string(ne + 4 * bins) + " output of the extra head";
+  std::map<int, const cv::Mat*> cls_by_n, reg_by_n, extra_by_n;
   for (const auto& m : outs) {
     int rows = 0, cols = 0;
     if (!as_rows(m, rows, cols)) shape_error(spec, outs, expected);
     if (cols == nc) cls_by_n[rows] = &m;
     else if (cols == 4 * bins) reg_by_n[rows] = &m;
+    else if (ne > 0 && cols == ne + 4 * bins) extra_by_n[rows] = &m;
     else shape_error(spec, outs, expected);
   }
+  const std::size_t levels = spec.strides.size();
+  if (cls_by_n.size() != levels || reg_by_n.size() != levels || (ne > 0 && extra_by_n.size() != levels))
+    shape_error(spec, outs, expected);
   std::vector<Candidate> out;
   for (int stride : spec.strides) {
     const int gw = (spec.input_width + stride - 1) / stride, gh = (spec.input_height + stride - 1) / stride;
     const int n = gw * gh;
-    if (!cls_by_n.count(n) || !reg_by_n.count(n)) shape_error(spec, outs, expected);
-    const float* cls = cls_by_n[n]->ptr<float>();
-    const float* reg = reg_by_n[n]->ptr<float>();
-    // Multi-label, as NanoDet's own post-processing (GFL): its class scores are independent
-    // sigmoids, so a cell scores every class it may show, and each class above the threshold is
-    // a candidate of its own. Keeping only the best class per cell drops e.g. a dog at 0.31
-    // where the same cell says cat at 0.56 (class-wise NMS keeps both boxes).
-    for (int i = 0; i < n; ++i) {
-      const float* scores = cls + static_cast<std::size_t>(i) * nc;
-      float best = 0;
-      best_class(scores, nc, best);
-      if (best < thr) continue;
-      const float cx = (i % gw + 0.5f) * stride, cy = (i / gw + 0.5f) * stride;
-      const float* r = reg + static_cast<std::size_t>(i) * 4 * bins;
-      const float l = dfl_distance(r, bins) * stride, t = dfl_distance(r + bins, bins) * stride;
-      const float rt = dfl_distance(r + 2 * bins, bins) * stride, b = dfl_distance(r + 3 * bins, bins) * stride;
-      const cv::Rect2f box(cx - l, cy - t, l + rt, t + b);
-      for (int c = 0; c < nc; ++c)
-        if (scores[c] >= thr) out.push_back({box, scores[c], c});
+    if (!cls_by_n.count(n) || !reg_by_n.count(n) || (ne > 0 && !extra_by_n.count(n))) shape_error(spec, outs, expected);
+    decode_gfl_level(cls_by_n[n]->ptr<float>(), nc, reg_by_n[n]->ptr<float>(), 4 * bins, n, nc, 0, bins, stride, gw, thr, out);
+    if (ne > 0) {
+      const float* e = extra_by_n[n]->ptr<float>();
+      const std::size_t width = ne + 4 * bins;
+      decode_gfl_level(e, width, e + ne, width, n, ne, nc, bins, stride, gw, thr, out);
     }
   }
-  if (cls_by_n.size() != spec.strides.size() || reg_by_n.size() != spec.strides.size()) shape_error(spec, outs, expected);
   return out;
 }
 

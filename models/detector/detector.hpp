@@ -30,7 +30,12 @@ class DetectorError : public std::runtime_error {
 // Loads the model a JSON sidecar describes (see detector_spec.hpp for the format).
 std::unique_ptr<Detector> load_detector(const std::filesystem::path& sidecar_json);
 
-// The shipped offline default: <startle home>/models/detector/nanodet/nanodet.json.
+// The shipped offline default: COCO NanoDet with startle's door/window head,
+// <startle home>/models/detector/nanodet_doorwin/nanodet_doorwin.json.
 std::filesystem::path default_detector_sidecar();
+
+// The COCO NanoDet that `startle train detector` trains heads on by default:
+// <startle home>/models/detector/nanodet/nanodet.json.
+std::filesystem::path nanodet_backbone_sidecar();
 
 }  // namespace startle::detector

@@ -207,6 +207,53 @@ DetectorSpec parse_detector_spec(const json& doc, const std::filesystem::path& b
   } else {
     s.class_names = read_class_names(resolve(text(doc, "classes_file", origin)));
   }
+  if (doc.contains("nanodet")) {
+    const auto& nd = doc["nanodet"];
+    check_keys(nd, {"strides", "reg_max", "features", "extra_head"}, origin, "nanodet");
+    if (s.format != ModelFormat::nanodet) fail(origin, "'nanodet' settings need format nanodet");
+    if (nd.contains("reg_max")) s.reg_max = integer(nd, "reg_max", 1, 64, origin);
+    if (nd.contains("strides")) {
+      if (!nd["strides"].is_array() || nd["strides"].empty() || nd["strides"].size() > 8)
+        fail(origin, "'nanodet.strides' must be a list of 1..8 integers");
+      s.strides.clear();
+      for (const auto& v : nd["strides"]) {
+        if (!v.is_number_integer() || v.get<int>() < 1 || v.get<int>() > 256) fail(origin, "bad 'nanodet.strides' entry");
+        s.strides.push_back(v.get<int>());
+      }
+    }
+    if (nd.contains("features")) {
+      const auto& f = nd["features"];
+      if (!f.is_array() || f.size() != s.strides.size())
+        fail(origin, "'nanodet.features' must list the backbone tensors of each stride (a name or a list of names)");
+      for (const auto& entry : f) {
+        std::vector<std::string> names;
+        for (const auto& name : entry.is_array() ? entry : nlohmann::json::array({entry})) {
+          if (!name.is_string() || name.get<std::string>().empty()) fail(origin, "'nanodet.features' entries must be tensor names");
+          names.push_back(name.get<std::string>());
+        }
+        if (names.empty() || names.size() > 8) fail(origin, "'nanodet.features': 1..8 tensors per stride");
+        s.feature_tensors.push_back(std::move(names));
+      }
+    }
+    if (nd.contains("extra_head")) {
+      const auto& h = nd["extra_head"];
+      check_keys(h, {"onnx", "classes", "yield_iou"}, origin, "nanodet.extra_head");
+      if (h.contains("yield_iou")) s.extra_yield_iou = static_cast<float>(number(h, "yield_iou", 0, 1, origin));
+      if (!h.contains("onnx") || !h.contains("classes")) fail(origin, "'nanodet.extra_head' needs onnx and classes");
+      s.extra_head = resolve(text(h, "onnx", origin));
+      const auto& c = h["classes"];
+      if (!c.is_array() || c.empty() || c.size() > 8) fail(origin, "'nanodet.extra_head.classes' must list 1..8 class names");
+      for (const auto& name : c) {
+        if (!name.is_string() || name.get<std::string>().empty()) fail(origin, "'nanodet.extra_head.classes' entries must be non-empty strings");
+        if (std::find(s.class_names.begin(), s.class_names.end(), name.get<std::string>()) != s.class_names.end())
+          fail(origin, "extra head class '" + name.get<std::string>() + "' is already one of the model's classes");
+        s.class_names.push_back(name.get<std::string>());
+      }
+      s.extra_classes = static_cast<int>(c.size());
+      if (s.extra_classes + 4 * (s.reg_max + 1) == s.base_classes())
+        fail(origin, "the extra head's output width equals the base class count; the outputs could not be told apart");
+    }
+  }
   if (doc.contains("class_map")) {
     const auto& m = doc["class_map"];
     if (!m.is_object()) fail(origin, "'class_map' must be an object {model class: scene object}");
@@ -222,20 +269,6 @@ DetectorSpec parse_detector_spec(const json& doc, const std::filesystem::path& b
   if (doc.contains("nms_iou")) s.nms_iou = static_cast<float>(number(doc, "nms_iou", 0, 1, origin));
   if (doc.contains("cross_class_iou")) s.cross_class_iou = static_cast<float>(number(doc, "cross_class_iou", 0, 1, origin));
   if (doc.contains("max_detections")) s.max_detections = integer(doc, "max_detections", 1, 100000, origin);
-  if (doc.contains("nanodet")) {
-    const auto& nd = doc["nanodet"];
-    check_keys(nd, {"strides", "reg_max"}, origin, "nanodet");
-    if (nd.contains("reg_max")) s.reg_max = integer(nd, "reg_max", 1, 64, origin);
-    if (nd.contains("strides")) {
-      if (!nd["strides"].is_array() || nd["strides"].empty() || nd["strides"].size() > 8)
-        fail(origin, "'nanodet.strides' must be a list of 1..8 integers");
-      s.strides.clear();
-      for (const auto& v : nd["strides"]) {
-        if (!v.is_number_integer() || v.get<int>() < 1 || v.get<int>() > 256) fail(origin, "bad 'nanodet.strides' entry");
-        s.strides.push_back(v.get<int>());
-      }
-    }
-  }
   return s;
 }
 

@@ -33,6 +33,14 @@ struct DetectorSpec {
   int max_detections = 300;
   std::vector<int> strides{8, 16, 32};  // NanoDet
   int reg_max = 10;                     // NanoDet distribution bins - 1
+  // NanoDet: the backbone tensors (per stride, one or more of that grid size) that a head trained
+  // by `startle train detector` reads, and such a head: an ONNX model appended to `model` at load time, whose classes are the
+  // last `extra_classes` of class_names (e.g. door and window after COCO's 80).
+  std::vector<std::vector<std::string>> feature_tensors;  // per stride, concatenated along channels
+  std::filesystem::path extra_head;
+  int extra_classes = 0;
+  float extra_yield_iou = 0.f;  // > 0: an extra-head box overlapping a base-class box this much is dropped
+  int base_classes() const { return static_cast<int>(class_names.size()) - extra_classes; }
 };
 
 ModelFormat parse_model_format(const std::string& name);

@@ -54,4 +54,21 @@ std::vector<int> suppress_cross_class(const std::vector<Candidate>& candidates, 
   return out;
 }
 
+std::vector<int> yield_to_base_classes(const std::vector<Candidate>& candidates, const std::vector<int>& kept, int base_classes,
+                                       float iou_threshold) {
+  std::vector<int> out;
+  for (int i : kept) {
+    bool covered = false;
+    if (candidates[i].class_id >= base_classes)
+      for (int k : kept)
+        if (candidates[k].class_id < base_classes && candidates[k].score >= candidates[i].score &&
+            iou(candidates[k].box, candidates[i].box) > iou_threshold) {
+          covered = true;
+          break;
+        }
+    if (!covered) out.push_back(i);
+  }
+  return out;
+}
+
 }  // namespace startle::detector

@@ -25,4 +25,11 @@ std::vector<int> classwise_nms(const std::vector<Candidate>& candidates, float i
 std::vector<int> suppress_cross_class(const std::vector<Candidate>& candidates, const std::vector<int>& kept,
                                       float iou_threshold);
 
+// Among `kept`, drops a box of an added class (id >= base_classes: a trained door/window head)
+// that overlaps a kept, at least as confident box of a base class (COCO's) by IoU > iou_threshold:
+// the head learnt from photos with few people or animals in them and fires on some, and an object
+// the base model sees there explains the place better than a door or window behind it.
+std::vector<int> yield_to_base_classes(const std::vector<Candidate>& candidates, const std::vector<int>& kept, int base_classes,
+                                       float iou_threshold);
+
 }  // namespace startle::detector

@@ -1,9 +1,13 @@
 #include "models/detector/opencv_detector.hpp"
 
 #include <algorithm>
+#include <fstream>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "core/config/config_loader.hpp"
+#include "models/common/onnx/graph_append.hpp"
+#include "models/common/onnx/protobuf_reader.hpp"
 #include "models/detector/decode.hpp"
 #include "models/detector/nms.hpp"
 #include "models/detector/preprocess.hpp"
@@ -13,6 +17,31 @@ namespace startle::detector {
 Detector::~Detector() = default;
 
 namespace {
+
+std::string file_bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (!in) throw DetectorError("cannot read " + p.string());
+  return s.str();
+}
+
+// The backbone with startle's trained head appended: one forward pass gives both heads' outputs.
+cv::dnn::Net read_with_extra_head(const DetectorSpec& spec) {
+  if (!std::filesystem::is_regular_file(spec.extra_head)) throw DetectorError("extra head not found: " + spec.extra_head.string());
+  std::string merged;
+  try {
+    merged = onnx::append_graph(file_bytes(spec.model), file_bytes(spec.extra_head));
+  } catch (const onnx::ProtoFormatError& e) {
+    throw DetectorError("cannot append the head " + spec.extra_head.string() + " to " + spec.model.string() + ": " + e.what());
+  }
+  try {
+    return cv::dnn::readNetFromONNX(merged.data(), merged.size());
+  } catch (const cv::Exception& e) {
+    throw DetectorError("the head " + spec.extra_head.string() + " does not fit the model " + spec.model.string() +
+                        " (does it read tensors this model has?): " + e.what());
+  }
+}
 
 cv::dnn::Net read_net(const DetectorSpec& spec) {
   auto require = [](const std::filesystem::path& p, const std::string& what) {
@@ -24,6 +53,7 @@ cv::dnn::Net read_net(const DetectorSpec& spec) {
       require(spec.weights, "Darknet weights");
       return cv::dnn::readNetFromDarknet(spec.model.string(), spec.weights.string());
     }
+    if (!spec.extra_head.empty()) return read_with_extra_head(spec);
     return cv::dnn::readNetFromONNX(spec.model.string());
   } catch (const cv::Exception& e) {
     throw DetectorError("cannot load " + to_string(spec.format) + " model " + spec.model.string() +
@@ -83,6 +113,8 @@ std::vector<Detection> OpenCvDetector::detect(const cv::Mat& image) const {
                                    spec_.confidence_threshold);
   auto kept = classwise_nms(candidates, spec_.nms_iou, spec_.max_detections);
   if (spec_.cross_class_iou > 0) kept = suppress_cross_class(candidates, kept, spec_.cross_class_iou);
+  if (spec_.extra_classes > 0 && spec_.extra_yield_iou > 0)
+    kept = yield_to_base_classes(candidates, kept, spec_.base_classes(), spec_.extra_yield_iou);
 
   const cv::Rect2f frame(0, 0, static_cast<float>(bgr.cols), static_cast<float>(bgr.rows));
   std::vector<Detection> out;
@@ -109,6 +141,10 @@ std::unique_ptr<Detector> load_detector(const std::filesystem::path& sidecar_jso
 }
 
 std::filesystem::path default_detector_sidecar() {
+  return config::startle_home() / "models" / "detector" / "nanodet_doorwin" / "nanodet_doorwin.json";
+}
+
+std::filesystem::path nanodet_backbone_sidecar() {
   return config::startle_home() / "models" / "detector" / "nanodet" / "nanodet.json";
 }
 

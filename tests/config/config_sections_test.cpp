@@ -8,6 +8,7 @@
 
 #include "core/config/config_error.hpp"
 #include "core/config/config_loader.hpp"
+#include "tests/support/shipped_detector.hpp"
 #include "tests/support/run_command.hpp"
 #include "tests/support/test_env.hpp"
 
@@ -50,7 +51,7 @@ std::vector<std::string> trial_args(const std::string& scenario, const std::vect
     const auto cfg = startle::config::load_config(startle::config::default_config_path());      \
     STARTLE_REQUIRE_PATH(cfg.at("sound.model").get<std::string>());                              \
     STARTLE_REQUIRE_PATH(cfg.at("motion.models_dir").get<std::string>());                        \
-    STARTLE_REQUIRE_PATH(fs::path(cfg.at("detector.model").get<std::string>()).replace_extension(".onnx")); \
+    STARTLE_REQUIRE_PATH(startle::test::detector_model_file(cfg.at("detector.model").get<std::string>()));                                \
   } while (0)
 
 }  // namespace

@@ -12,6 +12,7 @@ using startle::detector::Candidate;
 using startle::detector::classwise_nms;
 using startle::detector::iou;
 using startle::detector::suppress_cross_class;
+using startle::detector::yield_to_base_classes;
 
 namespace {
 
@@ -87,4 +88,19 @@ TEST(CrossClassSuppression, DropsTheWeakerClassOnTheSameBox) {
   ASSERT_EQ(kept.size(), 3u);
   EXPECT_EQ(suppress_cross_class(c, kept, 0.8f), (std::vector<int>{0, 2}));
   EXPECT_EQ(suppress_cross_class(c, kept, 0.99f), kept);
+}
+
+TEST(YieldToBaseClasses, AHeadBoxGivesWayOnlyToAnAtLeastAsConfidentBaseBoxOverlappingIt) {
+  // Base classes 0..1 (COCO's), 2 = window from a trained head.
+  const std::vector<Candidate> c = {
+      {cv::Rect2f(0, 0, 100, 200), 0.74f, 0},    // person
+      {cv::Rect2f(5, 10, 95, 190), 0.59f, 2},    // "window" on the person: dropped
+      {cv::Rect2f(300, 0, 100, 100), 0.80f, 2},  // a window nothing covers: kept
+      {cv::Rect2f(300, 0, 100, 100), 0.50f, 1},  // a weaker base box on it does not remove it
+      {cv::Rect2f(0, 0, 100, 200), 0.90f, 2},    // a window more confident than the person: kept
+  };
+  const std::vector<int> kept = {4, 2, 0, 1, 3};
+  EXPECT_EQ(yield_to_base_classes(c, kept, 2, 0.45f), (std::vector<int>{4, 2, 0, 3}));
+  EXPECT_EQ(yield_to_base_classes(c, kept, 2, 0.95f), kept) << "overlap below the threshold";
+  EXPECT_EQ(yield_to_base_classes(c, kept, 3, 0.45f), kept) << "no added classes";
 }

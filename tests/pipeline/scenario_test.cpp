@@ -7,6 +7,7 @@
 
 #include "core/audio/audio_io.hpp"
 #include "core/config/config_loader.hpp"
+#include "tests/support/shipped_detector.hpp"
 #include "core/config/config_error.hpp"
 #include "core/fusion/relation_table.hpp"
 #include "server/product/product_pipeline.hpp"
@@ -85,8 +86,7 @@ TEST(ScenariosEndToEnd, EveryScenarioGivesItsExpectedVerdict) {
   const auto cfg = config::load_config(config::default_config_path());
   STARTLE_REQUIRE_PATH(cfg.at("sound.model").get<std::string>());
   STARTLE_REQUIRE_PATH(cfg.at("motion.models_dir").get<std::string>());
-  const std::filesystem::path sidecar = cfg.at("detector.model").get<std::string>();
-  STARTLE_REQUIRE_PATH(sidecar.parent_path() / "nanodet.onnx");  // made by scripts/setup.sh
+  STARTLE_REQUIRE_PATH(startle::test::detector_model_file(cfg.at("detector.model").get<std::string>()));  // made by scripts/setup.sh
   for (const auto& s : load_scenarios(scenario_dir())) {
     SCOPED_TRACE(s.name);
     STARTLE_REQUIRE_PATH(s.sound_file);
@@ -120,8 +120,7 @@ TEST(BenchTrialCommand, ReportsVerdictTimeAndAccuracyAgainstABaselineConfig) {
   const auto cfg = config::load_config(config::default_config_path());
   STARTLE_REQUIRE_PATH(cfg.at("sound.model").get<std::string>());
   STARTLE_REQUIRE_PATH(cfg.at("motion.models_dir").get<std::string>());
-  const std::filesystem::path sidecar = cfg.at("detector.model").get<std::string>();
-  STARTLE_REQUIRE_PATH(sidecar.parent_path() / "nanodet.onnx");
+  STARTLE_REQUIRE_PATH(startle::test::detector_model_file(cfg.at("detector.model").get<std::string>()));
   const auto r = test::run_startle({"bench", "trial", "--n", "1", "--scenario", "dog_bark", "--baseline-set",
                                     "audio.early_clips_s=[]", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "core/config/config_loader.hpp"
+#include "tests/support/shipped_detector.hpp"
 #include "tests/support/run_command.hpp"
 #include "tests/support/test_env.hpp"
 
@@ -14,7 +15,7 @@ TEST(TriggerLocalisation, ShortClipsAfterEarlierTurnsAreLocalisedInTheRoom) {
   const auto cfg = startle::config::load_config(startle::config::default_config_path());
   STARTLE_REQUIRE_PATH(cfg.at("sound.model").get<std::string>());
   STARTLE_REQUIRE_PATH(cfg.at("motion.models_dir").get<std::string>());
-  STARTLE_REQUIRE_PATH(std::filesystem::path(cfg.at("detector.model").get<std::string>()).replace_extension(".onnx"));
+  STARTLE_REQUIRE_PATH(startle::test::detector_model_file(cfg.at("detector.model").get<std::string>()));
   const auto r = startle::test::run_startle({"eval", "trigger", "--data", sounds.string(), "--n", "8", "--seed", "2",
                                              "--min-s", "0.2", "--max-s", "0.5", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/config/config_loader.hpp"
+#include "tests/support/shipped_detector.hpp"
 #include "tests/support/http_client.hpp"
 #include "tests/support/server_process.hpp"
 #include "tests/support/test_env.hpp"
@@ -20,8 +21,7 @@ namespace startle::test {
     const auto cfg_ = config::load_config(config::default_config_path());                                  \
     STARTLE_REQUIRE_PATH(cfg_.at("sound.model").get<std::string>());                              \
     STARTLE_REQUIRE_PATH(cfg_.at("motion.models_dir").get<std::string>());                            \
-    STARTLE_REQUIRE_PATH(std::filesystem::path(cfg_.at("detector.model").get<std::string>())            \
-                             .parent_path() / "nanodet.onnx");                                             \
+    STARTLE_REQUIRE_PATH(startle::test::detector_model_file(cfg_.at("detector.model").get<std::string>())); \
     const auto doc_ = nlohmann::json::parse(std::ifstream(source_dir() / "config/scenarios/dog_bark.json")); \
     STARTLE_REQUIRE_PATH(doc_["sound"]["file"].get<std::string>());                                        \
     for (const auto& o : doc_["scene"]["objects"]) STARTLE_REQUIRE_PATH(o["photo"].get<std::string>());    \

@@ -11,6 +11,7 @@
 
 #include "core/audio/audio_io.hpp"
 #include "core/config/config_loader.hpp"
+#include "tests/support/shipped_detector.hpp"
 #include "core/store/store.hpp"
 #include "server/ws/frame_header.hpp"
 #include "tests/support/http_client.hpp"
@@ -34,8 +35,7 @@ struct Site {
     const auto cfg = config::load_config(config::default_config_path());                          \
     STARTLE_REQUIRE_PATH(cfg.at("sound.model").get<std::string>());                      \
     STARTLE_REQUIRE_PATH(cfg.at("motion.models_dir").get<std::string>());                    \
-    STARTLE_REQUIRE_PATH(std::filesystem::path(cfg.at("detector.model").get<std::string>())    \
-                             .parent_path() / "nanodet.onnx"); /* made by scripts/setup.sh */     \
+    STARTLE_REQUIRE_PATH(startle::test::detector_model_file(cfg.at("detector.model").get<std::string>())); /* made by scripts/setup.sh */ \
     const auto doc = json::parse(std::ifstream(source_dir() / "config/scenarios/dog_bark.json")); \
     STARTLE_REQUIRE_PATH(doc["sound"]["file"].get<std::string>());                                \
     for (const auto& o : doc["scene"]["objects"]) STARTLE_REQUIRE_PATH(o["photo"].get<std::string>()); \

@@ -25,7 +25,7 @@ json good_scenario() {
 
 // The objects the shipped detector's class map reports, read from its sidecar here.
 std::set<std::string> detector_objects() {
-  const auto doc = json::parse(std::ifstream(source_dir() / "models/detector/nanodet/nanodet.json"));
+  const auto doc = json::parse(std::ifstream(source_dir() / "models/detector/nanodet_doorwin/nanodet_doorwin.json"));
   std::set<std::string> out;
   for (const auto& [k, v] : doc["class_map"].items()) out.insert(v.get<std::string>());
   return out;
@@ -46,7 +46,8 @@ TEST(ScenarioValidation, TheVocabularyIsTheClassifiersAndTheDetectors) {
   EXPECT_EQ(v["sound_classes"].get<std::vector<std::string>>(), table.sound_classes());
   const auto objects = v["objects"].get<std::vector<std::string>>();
   EXPECT_EQ(std::set<std::string>(objects.begin(), objects.end()), detector_objects());
-  EXPECT_EQ(std::count(objects.begin(), objects.end(), "window"), 0) << "COCO NanoDet cannot see windows";
+  EXPECT_EQ(std::count(objects.begin(), objects.end(), "window"), 1) << "the shipped detector sees windows";
+  EXPECT_EQ(std::count(objects.begin(), objects.end(), "door"), 1) << "the shipped detector sees doors";
   EXPECT_EQ(v["verdicts"].back(), "not in view");
 }
 
@@ -58,7 +59,7 @@ TEST(ScenarioValidation, BadClassesObjectsAndVerdictsAre422NamingTheFieldAndNoth
   s["sound"]["class"] = "banana_peel";
   expect_refused(f, "bad_class", s, "sound.class");
   s = good_scenario();
-  s["scene"]["objects"][0]["object"] = "window";  // in Table 1, but the detector cannot report it
+  s["scene"]["objects"][0]["object"] = "cat";  // the detector sees cats, but Table 1 has no cat
   expect_refused(f, "bad_object", s, "scene.objects[0].object");
   s = good_scenario();
   s["expected_verdict"] = "banana";

@@ -1,6 +1,6 @@
 // The scenario library's create / edit / delete against the real server: the form offers only
 // the server's vocabulary (the classifier's sound classes; the objects the detector can report,
-// which for the shipped COCO detector has no window or door; those or "not in view" as the
+// which for the shipped detector are all five of Table 1; those or "not in view" as the
 // verdict), creates a scenario from an uploaded sound and photo, edits it (keeping the files it
 // does not replace), and deletes it; a forced bad scenario gets 422 naming the field and is not
 // stored. Screenshot: artifacts/screenshots/scenario-form.png.
@@ -37,7 +37,7 @@ try {
   assert(JSON.stringify(options.classes) === JSON.stringify(vocabulary.sound_classes), `sound classes offered = the classifier's (${options.classes})`);
   assert(JSON.stringify(options.objects) === JSON.stringify(vocabulary.objects), `objects offered = the detector's (${options.objects})`);
   assert(JSON.stringify(options.verdicts) === JSON.stringify([...vocabulary.objects, 'not in view']), `verdicts offered (${options.verdicts})`);
-  assert(!options.objects.includes('window') && options.objects.includes('dog'), 'no window for a COCO detector, but a dog');
+  assert(['dog', 'door', 'human', 'television', 'window'].every((o) => options.objects.includes(o)), `the shipped detector's five objects (${options.objects})`);
 
   // --- create ---
   await page.fill('#sc-name', 'form_dog');

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace startle::sound::onnx {
+namespace startle::onnx {
 
 class ProtoWriter {
  public:
@@ -40,4 +40,4 @@ class ProtoWriter {
   std::string bytes_;
 };
 
-}  // namespace startle::sound::onnx
+}  // namespace startle::onnx
