@@ -1,13 +1,11 @@
 #include "models/detector/opencv_detector.hpp"
 
 #include <algorithm>
-#include <fstream>
 #include <opencv2/imgproc.hpp>
-#include <sstream>
 
 #include "core/config/config_loader.hpp"
+#include "models/common/file_bytes.hpp"
 #include "models/common/onnx/graph_append.hpp"
-#include "models/common/onnx/protobuf_reader.hpp"
 #include "models/detector/decode.hpp"
 #include "models/detector/nms.hpp"
 #include "models/detector/preprocess.hpp"
@@ -18,21 +16,13 @@ Detector::~Detector() = default;
 
 namespace {
 
-std::string file_bytes(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (!in) throw DetectorError("cannot read " + p.string());
-  return s.str();
-}
-
 // The backbone with startle's trained head appended: one forward pass gives both heads' outputs.
 cv::dnn::Net read_with_extra_head(const DetectorSpec& spec) {
   if (!std::filesystem::is_regular_file(spec.extra_head)) throw DetectorError("extra head not found: " + spec.extra_head.string());
   std::string merged;
   try {
-    merged = onnx::append_graph(file_bytes(spec.model), file_bytes(spec.extra_head));
-  } catch (const onnx::ProtoFormatError& e) {
+    merged = onnx::append_graph(models::file_bytes(spec.model), models::file_bytes(spec.extra_head));
+  } catch (const std::runtime_error& e) {  // unreadable file or not a protocol buffer
     throw DetectorError("cannot append the head " + spec.extra_head.string() + " to " + spec.model.string() + ": " + e.what());
   }
   try {

@@ -1,9 +1,8 @@
 #include "models/detector/train/backbone_features.hpp"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
+#include "models/common/file_bytes.hpp"
 #include "models/common/onnx/graph_append.hpp"
 #include "models/common/onnx/graph_builder.hpp"
 #include "models/common/onnx/protobuf_reader.hpp"
@@ -19,10 +18,12 @@ namespace {
 std::string tap_name(std::size_t level, std::size_t k) { return "startle_feature_tap_" + std::to_string(level) + "_" + std::to_string(k); }
 
 std::string tapped_backbone(const DetectorSpec& spec, const std::vector<head::LevelGrid>& grids) {
-  std::ifstream in(spec.model, std::ios::binary);
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  if (!in) throw DetectorError("cannot read the backbone " + spec.model.string());
+  std::string bytes;
+  try {
+    bytes = models::file_bytes(spec.model);
+  } catch (const std::runtime_error& e) {
+    throw DetectorError(std::string("the backbone: ") + e.what());
+  }
   onnx::GraphBuilder taps("startle_feature_taps");
   for (std::size_t l = 0; l < spec.feature_tensors.size(); ++l)
     for (std::size_t k = 0; k < spec.feature_tensors[l].size(); ++k) {
@@ -31,7 +32,7 @@ std::string tapped_backbone(const DetectorSpec& spec, const std::vector<head::Le
       taps.output(tap, {1, 1, grids[l].height, grids[l].width});  // channels unknown yet; OpenCV only reads the rank
     }
   try {
-    return onnx::append_graph(bytes.str(), onnx::model_bytes(taps, 11));
+    return onnx::append_graph(bytes, onnx::model_bytes(taps, 11));
   } catch (const onnx::ProtoFormatError& e) {
     throw DetectorError("the backbone " + spec.model.string() + " is not an ONNX model: " + e.what());
   }
