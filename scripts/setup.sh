@@ -21,6 +21,8 @@ APT_PACKAGES=(
   python3 python3-onnx python3-numpy
   # real recorded sounds for the default scenarios (read in place; see config/scenarios/*.json)
   scorched3d-data minetest-data frozen-bubble-data tuxpaint-plugins-default
+  # ...and their pictures besides darknet's: a log cabin's window (scratch), a television (openclipart-png)
+  scratch openclipart-png
 )
 # Node.js: Debian's nodejs/npm only when no node is present (some machines ship a newer one).
 if ! command -v node >/dev/null 2>&1; then APT_PACKAGES+=(nodejs npm); fi

@@ -100,6 +100,24 @@ bool SoundWatcher::plateau_is_another_source(const Onset& onset) const {
   }
 }
 
+RefinedDirection SoundWatcher::refined_direction(double t0_s, std::size_t onset_sample) const {
+  const std::size_t doa_back = doa_back_frames(config_);
+  const auto full_win = static_cast<std::size_t>(config_.doa.window_s * config_.sample_rate);
+  const std::size_t from = std::max(onset_sample > doa_back ? onset_sample - doa_back : 0, ring_start_);
+  RefinedDirection r;
+  r.t0_s = t0_s;
+  if (onset_sample < from) return r;  // the onset has left the ring: nothing to localise on
+  try {
+    const DoaResult d = full_doa_.estimate(extract(from, onset_sample + full_win), onset_sample - from);
+    r.azimuth_deg = d.azimuth_deg;
+    r.elevation_deg = d.elevation_deg;
+    r.confidence = d.confidence;
+  } catch (const AudioError&) {
+    r.confidence = 0;  // too little audio to localise
+  }
+  return r;
+}
+
 std::vector<WatcherEvent> SoundWatcher::push(double block_start_time_s, const AudioClip& block) {
   if (block.channel_count() != 4) throw AudioError("watcher: need 4-channel blocks, got " + std::to_string(block.channel_count()));
   check_clip(block, "watcher block");
@@ -175,6 +193,10 @@ std::vector<WatcherEvent> SoundWatcher::process(const AudioClip& block) {
       p.announced = true;
       p.sound = e;
     }
+    if (p.announced && !p.refined && total_ >= s0 + full_win) {
+      p.refined = refined_direction(p.sound.t0_s, s0);
+      events.emplace_back(*p.refined);
+    }
     while (p.announced && p.early_clips_sent < config_.early_clips_s.size()) {
       const auto after = static_cast<std::size_t>(config_.early_clips_s[p.early_clips_sent] * config_.sample_rate);
       if (after >= post || total_ < s0 + after) break;  // the full clip covers it / not yet here
@@ -199,15 +221,11 @@ std::vector<WatcherEvent> SoundWatcher::process(const AudioClip& block) {
     c.t0_s = time_of(s0);
     c.clip_start_s = time_of(begin);
     c.clip = extract(begin, s0 + post);
-    const std::size_t from = std::max(s0 > doa_back ? s0 - doa_back : 0, ring_start_);
-    try {
-      const DoaResult d = full_doa_.estimate(extract(from, s0 + full_win), s0 - from);
-      c.azimuth_deg = d.azimuth_deg;
-      c.elevation_deg = d.elevation_deg;
-      c.confidence = d.confidence;
-    } catch (const AudioError&) {
-      c.confidence = 0;
-    }
+    // post_onset_s ≥ doa.window_s, so the refined direction went out before this clip.
+    const RefinedDirection d = pending_.front().refined ? *pending_.front().refined : refined_direction(c.t0_s, s0);
+    c.azimuth_deg = d.azimuth_deg;
+    c.elevation_deg = d.elevation_deg;
+    c.confidence = d.confidence;
     events.emplace_back(std::move(c));
     pending_.pop_front();
   }

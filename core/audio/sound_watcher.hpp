@@ -1,7 +1,8 @@
 // Watches the robot's 4-channel microphone stream: a ring buffer with pre-roll, the onset
 // detector on the mono mix and the DOA. Emits LoudSound as soon as an onset is detected and
-// localised (on a short early window) and, once ≥ post_onset_s has arrived, the CapturedClip
-// (pre-roll + sound) for the classifier, with a DOA refined on the full window.
+// localised (on a short early window), RefinedDirection once the full DOA window (doa.window_s)
+// has arrived, and, once ≥ post_onset_s has arrived, the CapturedClip (pre-roll + sound) for the
+// classifier, with that refined direction.
 #pragma once
 #include <cstddef>
 #include <deque>
@@ -30,7 +31,7 @@ struct WatcherConfig {
   double max_gap_s = 0.05;           // larger timestamp jumps restart the stream
   OnsetConfig onset;                 // threshold/rise are overwritten by `sensitivity`
   SuppressorConfig suppressor;       // enabled: onsets, DOA and clips see the suppressed stream
-  DoaConfig doa;                     // window_s: the refined DOA of CapturedClip
+  DoaConfig doa;                     // window_s: RefinedDirection's (and CapturedClip's) DOA
 };
 
 struct LoudSound {
@@ -39,6 +40,17 @@ struct LoudSound {
   double elevation_deg = 0;
   double confidence = 0;
   double level_dbfs = 0;
+};
+
+// The direction of an announced sound on the full DOA window, as soon as that audio is in. The
+// 15 ms LoudSound window is short enough for the robot to turn at once but can be wrong for a
+// sustained, tonal sound in a reverberant room (a baby's cry: its reflections are as coherent as
+// the direct sound), so the trial re-aims its turn when this one differs.
+struct RefinedDirection {
+  double t0_s = 0;  // the LoudSound's onset
+  double azimuth_deg = 0;
+  double elevation_deg = 0;
+  double confidence = 0;  // 0: too little audio to localise
 };
 
 struct CapturedClip {
@@ -52,7 +64,7 @@ struct CapturedClip {
   bool early = false;  // an early clip (one of early_clips_s after the onset); the full one follows
 };
 
-using WatcherEvent = std::variant<LoudSound, CapturedClip>;
+using WatcherEvent = std::variant<LoudSound, RefinedDirection, CapturedClip>;
 
 class SoundWatcher {
  public:
@@ -74,9 +86,11 @@ class SoundWatcher {
     bool announced = false;
     std::size_t early_clips_sent = 0;  // of config.early_clips_s
     LoudSound sound;  // as announced
+    std::optional<RefinedDirection> refined;  // sent once doa.window_s after the onset is in
   };
   double time_of(std::size_t sample) const { return origin_time_s_ + static_cast<double>(sample) / config_.sample_rate; }
   AudioClip extract(std::size_t begin, std::size_t end) const;  // absolute sample indices
+  RefinedDirection refined_direction(double t0_s, std::size_t onset_sample) const;  // full DOA window
   std::vector<WatcherEvent> process(const AudioClip& block);   // continuous with what came before
   // Whether the plateau [onset.sample, onset.jump_sample) comes from another direction than
   // the sound after the jump (then it was background that the sound landed on).

@@ -251,6 +251,10 @@ void FearModule::on_audio(const robot::AudioBlock& block) {
       std::lock_guard lock(mutex_);
       active = active_;
     }
+    if (e.kind == HearingEvent::Kind::Direction) {  // never an onset of its own
+      if (active && std::fabs(e.onset.t0_s - active->rec.onset.t0_s) < kSameOnsetS) active->set_refined_direction(e.onset);
+      continue;
+    }
     if (e.kind == HearingEvent::Kind::Clip) {
       if (active && std::fabs(e.onset.t0_s - active->rec.onset.t0_s) < kSameOnsetS) active->add_clip(std::move(e));
       continue;
@@ -313,6 +317,7 @@ void FearModule::worker_loop() {
     rec.expected_verdict = r.expected;
     auto trial = std::make_shared<TrialContext>(std::move(rec), params_.trial_timeout_s);
     if (r.clip) {
+      trial->hears_refined_direction = false;
       HearingEvent ce;
       ce.kind = HearingEvent::Kind::Clip;
       ce.onset = *r.onset;

@@ -54,6 +54,11 @@ struct FearModuleParams {
   // so the store keeps it as the trial's "clip" media; empty: not written.
   std::filesystem::path clip_dir;
   double turn_timeout_s = 5;
+  // The turn starts on the LoudSound's direction (its first 15 ms); the capture then waits until
+  // this long after the onset for the hearing's refined direction (HearingEvent::Kind::Direction)
+  // and re-aims the turn when that differs by more than reaim_min_deg. reaim_wait_s 0: never.
+  double reaim_wait_s = 0;
+  double reaim_min_deg = 10;
   double arms_timeout_s = 20;  // allowance after the planned arm motion should have ended
   double clip_timeout_s = 8;
   // The early clip (the hearing's first second) decides the sound when its most likely class has
@@ -143,6 +148,9 @@ class FearModule {
   void worker_loop();
   void record_not_started(const Admitted& a);
   void run_trial(TrialContext& trial);  // fear_module_trial.cpp: the stages in order
+  // After the first turn: waits (up to reaim_wait_s after the onset) for the refined direction
+  // and turns again if it differs by more than reaim_min_deg.
+  void reaim_turn(TrialContext& trial, const TrialGuard& guard);
   void set_state(TrialState s, const std::string& trial_id);
   std::string next_id();
   std::string choose_fear_class(std::mt19937_64& rng, const std::string& sound_class) const;

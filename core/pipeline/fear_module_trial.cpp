@@ -48,6 +48,24 @@ std::thread start_joint_sampler(TrialContext& t, robot::Robot& robot, TrialPubli
 }
 }  // namespace
 
+void FearModule::reaim_turn(TrialContext& t, const TrialGuard& guard) {
+  if (!(params_.reaim_wait_s > 0) || !t.hears_refined_direction) return;
+  std::optional<LoudSound> refined;
+  // In robot time: the refined direction comes with the audio, which runs on the robot's clock.
+  while (!(refined = t.wait_refined_direction(Clock::now() + std::chrono::milliseconds(10))) && guard.rel() < params_.reaim_wait_s)
+    guard.check();
+  guard.check();
+  if (!refined || !(refined->confidence > 0)) return;
+  TrialRecord& rec = t.rec;
+  const double world = util::wrap_degrees((rec.onset_head_yaw_rad + rec.onset_body_yaw_rad) * kDeg + refined->azimuth_deg);
+  if (util::angular_difference_deg(world, rec.world_azimuth_deg) <= params_.reaim_min_deg) return;
+  rec.reaimed_from_deg = rec.world_azimuth_deg;
+  rec.world_azimuth_deg = world;
+  rec.turn_plan = start_turn(*c_.turn_planner, guard, world).plan;
+  publisher_.sound_direction(rec, *refined, guard.rel());
+  guard.wait_robot(robot::MotionPart::Turn, params_.turn_timeout_s);
+}
+
 void FearModule::run_trial(TrialContext& t) {
   TrialRecord& rec = t.rec;
   const TrialGuard guard(*robot_, t);
@@ -107,6 +125,7 @@ void FearModule::run_trial(TrialContext& t) {
 
     // --- Capturing: three views; each image goes to the detector while the head moves on.
     guard.wait_robot(robot::MotionPart::Turn, params_.turn_timeout_s);
+    reaim_turn(t, guard);
     rec.timings.turn_ms = (guard.rel() - turn.first_command_rel_s) * 1000.0;
     set_state(TrialState::Capturing, rec.id);
     look.emplace(*c_.detector, guard);

@@ -23,8 +23,11 @@ struct LoudSound {
 };
 
 struct HearingEvent {
-  enum class Kind { LoudSound, Clip } kind = Kind::LoudSound;
-  LoudSound onset;           // for both kinds: the onset the event belongs to
+  // LoudSound: an onset, localised on its first milliseconds. Direction: the same sound localised
+  // again on a longer window (onset.t0_s names the sound; onset's direction is the new one), sent
+  // while the robot is still turning. Clip: its audio, for the classifier.
+  enum class Kind { LoudSound, Direction, Clip } kind = Kind::LoudSound;
+  LoudSound onset;           // for every kind: the onset the event belongs to
   double clip_start_s = 0;   // Clip: robot time of the clip's first frame (from the pre-roll)
   audio::AudioClip clip;     // Clip: the 4-channel capture around the onset
   // Clip: an early, shorter capture (the first second after the onset), so the trial can decide

@@ -38,6 +38,7 @@ const json& scenario_schema() {
           "required": ["object", "photo", "azimuth_deg"], "properties": {
             "object": {"type": "string", "minLength": 1},
             "photo": {"type": "string", "format": "path", "minLength": 1},
+            "source": {"type": "string", "default": "", "description": "where the photo comes from and its licence"},
             "crop": {"type": "array", "items": {"type": "number", "minimum": 0, "maximum": 1}, "minItems": 4, "maxItems": 4,
                      "default": [0, 0, 1, 1], "description": "x, y, width, height as fractions of the photo"},
             "azimuth_deg": {"type": "number", "minimum": -180, "maximum": 180},

@@ -46,6 +46,21 @@ std::optional<HearingEvent> TrialContext::take_clip(Clock::time_point until) {
   return latest;
 }
 
+void TrialContext::set_refined_direction(const LoudSound& direction) {
+  {
+    std::lock_guard lock(m_);
+    refined_ = direction;
+  }
+  cv_.notify_all();
+}
+
+std::optional<LoudSound> TrialContext::wait_refined_direction(Clock::time_point until) {
+  std::unique_lock lock(m_);
+  cv_.wait_until(lock, until, [&] { return refined_.has_value() || aborted_.load(); });
+  if (aborted_) return std::nullopt;
+  return refined_;
+}
+
 void TrialContext::mark_finished() {
   {
     std::lock_guard lock(m_);

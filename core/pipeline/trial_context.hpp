@@ -37,6 +37,8 @@ class TrialContext {
 
   TrialRecord rec;  // written by the trial's sequence; stage threads return results instead
   const Clock::time_point deadline;
+  // false: the hearing will not localise this sound again (a manual trigger's own clip).
+  bool hears_refined_direction = true;
 
   // The first reason wins; wakes every stage waiting on this trial.
   void abort(const std::string& reason);
@@ -47,6 +49,11 @@ class TrialContext {
   void add_clip(HearingEvent clip);
   // Waits for a clip not taken yet (until an abort or `until`) and takes the latest of them.
   std::optional<HearingEvent> take_clip(Clock::time_point until);
+
+  // The hearing's second, longer look at this trial's sound (HearingEvent::Kind::Direction).
+  void set_refined_direction(const LoudSound& direction);
+  // Waits until it has come (returns it), the trial is aborted or `until` (nullopt).
+  std::optional<LoudSound> wait_refined_direction(Clock::time_point until);
 
   // Set when the trial has ended (its record final); joins the joint sampler.
   void mark_finished();
@@ -60,6 +67,7 @@ class TrialContext {
   std::atomic<bool> aborted_{false}, finished_{false};
   std::string reason_;
   std::vector<HearingEvent> clips_;
+  std::optional<LoudSound> refined_;
 };
 
 // The checks of one trial on one robot.

@@ -24,6 +24,7 @@ namespace event {
 inline constexpr const char* kState = "state";              // robot/pipeline state changed
 inline constexpr const char* kTrialStarted = "trial_started";
 inline constexpr const char* kLoudSound = "loud_sound";     // onset time, azimuth, confidence
+inline constexpr const char* kSoundDirection = "sound_direction";  // the turn was re-aimed here
 inline constexpr const char* kMotionPlanned = "motion_planned";  // joint trajectory + human motion
 inline constexpr const char* kFrame = "frame";              // one camera view (has jpeg)
 inline constexpr const char* kDetections = "detections";    // boxes for a frame
@@ -58,6 +59,12 @@ struct SoundOnset {
   std::optional<double> true_azimuth_deg;   // simulation
   bool ignored = false, queued = false;
   std::string reason;                       // ignored: why
+};
+// The hearing's refined direction (its longer DOA window), when it re-aimed the turn.
+struct SoundDirection {
+  static constexpr const char* kType = event::kSoundDirection;
+  double azimuth_deg = 0, elevation_deg = 0, confidence = 0;  // head frame at the onset
+  double world_azimuth_deg = 0, reaimed_from_deg = 0;        // trial frame: now and before
 };
 struct MotionPlanned {
   static constexpr const char* kType = event::kMotionPlanned;
@@ -131,7 +138,7 @@ struct AudioLevel {
   static constexpr const char* kType = event::kAudioLevel;
   audio::AudioLevel level;
 };
-using Any = std::variant<std::monostate, State, TrialStarted, SoundOnset, MotionPlanned, Frame, Detections, SoundClasses,
+using Any = std::variant<std::monostate, State, TrialStarted, SoundOnset, SoundDirection, MotionPlanned, Frame, Detections, SoundClasses,
                          Scores, Verdict, Speech, Timings, TrialDone, TrialAborted, Joints, AudioLevel>;
 }  // namespace payload
 

@@ -30,6 +30,16 @@ void TrialPublisher::loud_sound(const TrialRecord& rec) {
   publish(rec.id, 0.0, std::move(p));
 }
 
+void TrialPublisher::sound_direction(const TrialRecord& rec, const LoudSound& refined, double t) {
+  payload::SoundDirection p;
+  p.azimuth_deg = refined.azimuth_deg;
+  p.elevation_deg = refined.elevation_deg;
+  p.confidence = refined.confidence;
+  p.world_azimuth_deg = rec.world_azimuth_deg;
+  p.reaimed_from_deg = rec.reaimed_from_deg.value_or(rec.world_azimuth_deg);
+  publish(rec.id, t, std::move(p));
+}
+
 void TrialPublisher::other_sound(const LoudSound& s, const std::string& trial, double t, const std::string& reason, bool queued) {
   payload::SoundOnset p;
   p.sound = s;

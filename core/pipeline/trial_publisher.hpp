@@ -20,6 +20,8 @@ class TrialPublisher {
   void trial_started(const TrialRecord& rec, double t, const std::string& robot_kind);
   void loud_sound(const TrialRecord& rec);  // the sound that started the trial (t = 0)
   // A sound that started nothing: ignored (with the reason) or queued for after this trial.
+  // The turn was re-aimed on the hearing's refined direction (rec.world_azimuth_deg is the new one).
+  void sound_direction(const TrialRecord& rec, const LoudSound& refined, double t);
   void other_sound(const LoudSound& s, const std::string& trial, double t, const std::string& reason, bool queued);
   void motion_planned(const TrialRecord& rec, const ArmReaction& arms, double t);
   void frame(const std::string& trial, const ViewRecord& view, double t);

@@ -68,6 +68,7 @@ json TrialRecord::to_json() const {
             {"views", views_j}, {"observations", obs}, {"pairs", pairs_j},
             {"sentence", sentence}, {"timings_ms", timings.to_json()}};
   if (true_azimuth_deg) j["true_azimuth_deg"] = *true_azimuth_deg;
+  if (reaimed_from_deg) j["reaimed_from_deg"] = *reaimed_from_deg;
   if (clip) j["clip"] = {{"start_s", clip_start_s}, {"sample_rate", clip->sample_rate},
                          {"channels", clip->channel_count()}, {"duration_s", clip->duration_s()}};
   if (human_motion) j["human_motion"] = pipeline::to_json(*human_motion);

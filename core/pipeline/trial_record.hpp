@@ -38,7 +38,10 @@ struct TrialRecord {
 
   LoudSound onset;
   double onset_head_yaw_rad = 0, onset_body_yaw_rad = 0;
-  double world_azimuth_deg = 0;     // onset azimuth in the trial frame
+  double world_azimuth_deg = 0;     // the sound's azimuth in the trial frame (after any re-aim)
+  // The LoudSound's azimuth (trial frame), when the hearing's refined direction differed by more
+  // than kinematics.head_turn.reaim_min_deg and the turn was re-aimed to world_azimuth_deg.
+  std::optional<double> reaimed_from_deg;
   std::optional<double> true_azimuth_deg;  // ground truth (simulation)
 
   std::optional<audio::AudioClip> clip;

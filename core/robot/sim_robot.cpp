@@ -112,6 +112,14 @@ double SimRobot::emit_sound(const std::vector<float>& mono, int sample_rate, con
   return static_cast<double>(start) / params_.sample_rate;
 }
 
+double SimRobot::sounds_end_s() const {
+  std::lock_guard lock(audio_mutex_);
+  double end = now_s();
+  for (const auto& p : pending_)
+    end = std::max(end, static_cast<double>(p.start_frame + static_cast<std::int64_t>(p.clip.frames())) / params_.sample_rate);
+  return end;
+}
+
 void SimRobot::turn(const TurnTarget& target) {
   const double now = now_s();
   joints_->move_to("HeadYaw", target.head_yaw_rad, now, params_.motion_start_delay_s);

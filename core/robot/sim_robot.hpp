@@ -70,6 +70,8 @@ class SimRobot : public Robot {
   // Mixes `mono` (rendered from `placement` relative to the current head direction) into the
   // microphone stream `delay_s` from now; returns the robot time of its first sample.
   double emit_sound(const std::vector<float>& mono, int sample_rate, const SoundPlacement& placement, double delay_s = 0.05);
+  // Robot time at which every sound emitted so far has played out (now, if none is playing).
+  double sounds_end_s() const;
   // Head, arms and body back to the initial pose (instantly; between trials).
   void reset_pose();
   // Background noise level of the microphones (a scenario's room).
@@ -92,7 +94,7 @@ class SimRobot : public Robot {
   std::shared_ptr<const SceneCamera> camera_;
 
   struct Pending { std::int64_t start_frame; audio::AudioClip clip; };
-  std::mutex audio_mutex_;
+  mutable std::mutex audio_mutex_;
   std::deque<Pending> pending_;
   std::int64_t next_frame_ = 0;  // first frame of the next block
   AudioCallback callback_;

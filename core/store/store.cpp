@@ -353,8 +353,8 @@ std::optional<json> Store::trial(const std::string& id) {
     while (ev.step()) {
       json e = {{"seq", ev.int64(0)}, {"type", ev.text(1)}, {"t", ev.real(2)}, {"data", parse_or_empty(ev.text(3))}};
       // The latest payload of each stage, for clients that want the result without replaying.
-      static const std::vector<std::string> stages = {"loud_sound", "sound_classes", "scores", "verdict",
-                                                      "motion_planned", "speech"};
+      static const std::vector<std::string> stages = {"loud_sound", "sound_direction", "sound_classes", "scores",
+                                                      "verdict", "motion_planned", "speech"};
       for (const auto& s : stages)
         if (e["type"] == s) out["stages"][s] = e["data"];
       if (e["type"] == "scores") out["scores"] = e["data"];

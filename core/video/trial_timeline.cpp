@@ -88,6 +88,8 @@ TrialTimeline timeline_from_stored(const json& trial, const std::vector<store::M
       have_onset = true;
       tl.onset_robot_s = bounded(d, "t0_s", 0, 1e12);
       tl.azimuth_deg = bounded(d, "world_azimuth_deg", bounded(d, "azimuth_deg", 0, 720), 720);
+    } else if (type == "sound_direction" && have_onset) {  // the turn was re-aimed: the sound came from here
+      tl.azimuth_deg = bounded(d, "world_azimuth_deg", tl.azimuth_deg, 720);
     } else if (type == "joints" && d.contains("angles") && d["angles"].is_object()) {
       JointSample s;
       s.t = t;

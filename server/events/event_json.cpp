@@ -36,6 +36,10 @@ struct ToJson {
     if (s.ignored) d["reason"] = s.reason;
     return d;
   }
+  json operator()(const payload::SoundDirection& s) const {
+    return {{"azimuth_deg", s.azimuth_deg}, {"elevation_deg", s.elevation_deg}, {"confidence", s.confidence},
+            {"world_azimuth_deg", s.world_azimuth_deg}, {"reaimed_from_deg", s.reaimed_from_deg}};
+  }
   json operator()(const payload::MotionPlanned& m) const {
     return {{"fear_class", m.fear_class}, {"seed", m.seed},
             {"turn", {{"head_yaw_deg", m.turn.head_yaw_rad * kDeg}, {"head_pitch_deg", m.turn.head_pitch_rad * kDeg},

@@ -47,6 +47,9 @@ class WatcherHearing : public Hearing {
       if (auto* ls = std::get_if<audio::LoudSound>(&ev)) {
         h.kind = HearingEvent::Kind::LoudSound;
         h.onset = {ls->t0_s, ls->azimuth_deg, ls->elevation_deg, ls->confidence, ls->level_dbfs};
+      } else if (auto* rd = std::get_if<audio::RefinedDirection>(&ev)) {
+        h.kind = HearingEvent::Kind::Direction;
+        h.onset = {rd->t0_s, rd->azimuth_deg, rd->elevation_deg, rd->confidence, 0.0};
       } else {
         auto& cc = std::get<audio::CapturedClip>(ev);
         h.kind = HearingEvent::Kind::Clip;

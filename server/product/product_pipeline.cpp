@@ -135,7 +135,10 @@ std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg, Event
       p.distance_m = e.distance_m;
       p.rt60_s = e.rt60_s;
       p.seed = seed;
-      return sim->emit_sound(e.mono, e.sample_rate, p, 0.2);
+      // The sound starts in a quiet room: after any earlier one has played out (a 4.5 s siren
+      // outlasts its trial), or its onset would not be sudden and the trial would not start.
+      const double quiet_in_s = sim->sounds_end_s() + 0.5 - sim->now_s();
+      return sim->emit_sound(e.mono, e.sample_rate, p, std::max(0.2, quiet_in_s));
     };
   }
 
@@ -169,6 +172,9 @@ std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg, Event
   fp.trial_timeout_s = pc["trial_timeout_s"].get<double>();
   fp.clip_dir = pc["clip_dir"].get<std::string>();
   fp.turn_timeout_s = pc["turn_timeout_s"].get<double>();
+  // The refined direction is sent once audio.doa.window_s of the sound is in; allow a few blocks.
+  fp.reaim_min_deg = cfg.at("kinematics.head_turn.reaim_min_deg").get<double>();
+  fp.reaim_wait_s = fp.reaim_min_deg < 180 ? cfg.at("audio.doa.window_s").get<double>() + 0.1 : 0.0;
   fp.arms_timeout_s = pc["arms_timeout_s"].get<double>();
   fp.clip_timeout_s = pc["clip_timeout_s"].get<double>();
   fp.early_min_probability = cfg.at("sound.early_min_probability").get<double>();

@@ -198,8 +198,9 @@ TEST(SoundWatcher, LoudSoundThenCapturedClip) {
   const AudioClip four = render_from_direction(mono, 16000, mics, r);
   std::vector<LoudSound> loud;
   std::vector<CapturedClip> clips;
+  std::vector<RefinedDirection> refined;
   std::vector<std::size_t> clip_block_end;
-  std::size_t loud_block_end = 0;
+  std::size_t loud_block_end = 0, refined_block_end = 0, clips_before_refined = 0;
   const double t_start = 100.0;
   for (std::size_t s = 0; s < four.frames(); s += 160) {
     AudioClip block;
@@ -207,6 +208,11 @@ TEST(SoundWatcher, LoudSoundThenCapturedClip) {
     for (const auto& ch : four.channels) block.channels.emplace_back(ch.begin() + static_cast<long>(s), ch.begin() + static_cast<long>(std::min(s + 160, four.frames())));
     for (auto& e : w.push(t_start + s / 16000.0, block)) {
       if (auto* l = std::get_if<LoudSound>(&e)) loud.push_back(*l), loud_block_end = s + 160;
+      if (auto* d = std::get_if<RefinedDirection>(&e)) {
+        refined.push_back(*d);
+        refined_block_end = s + 160;
+        clips_before_refined = clips.size();
+      }
       if (auto* c = std::get_if<CapturedClip>(&e)) {
         clips.push_back(std::move(*c));
         clip_block_end.push_back(s + 160);
@@ -243,6 +249,16 @@ TEST(SoundWatcher, LoudSoundThenCapturedClip) {
   EXPECT_NEAR(c.t0_s - c.clip_start_s, cfg.pre_roll_s, 1e-9);
   EXPECT_NEAR(c.clip.duration_s(), cfg.pre_roll_s + cfg.post_onset_s, 1e-3);
   EXPECT_LT(azimuth_error_deg(c.azimuth_deg, 70), 5.0);
+  // The refined direction went out once, as soon as doa.window_s after the onset was in, before
+  // any clip; it is the full clip's direction.
+  ASSERT_EQ(refined.size(), 1u);
+  EXPECT_EQ(refined[0].t0_s, loud[0].t0_s);
+  EXPECT_EQ(clips_before_refined, 0u);
+  EXPECT_GE(static_cast<double>(refined_block_end) - onset, cfg.doa.window_s * 16000);
+  EXPECT_LE(static_cast<double>(refined_block_end) - onset, cfg.doa.window_s * 16000 + 160);
+  EXPECT_EQ(refined[0].azimuth_deg, c.azimuth_deg);
+  EXPECT_EQ(refined[0].confidence, c.confidence);
+  EXPECT_GT(refined[0].confidence, 0);
   // The clip is the stream itself: its first sample is the stream sample at clip_start_s.
   const auto first = static_cast<std::size_t>(std::lround((c.clip_start_s - t_start) * 16000));
   EXPECT_EQ(c.clip.channels[2][0], four.channels[2][first]);

@@ -151,6 +151,23 @@ TEST(ConfigSections, KinematicsSimMotionAndPipelineSettingsShapeTheTrial) {
   EXPECT_NEAR(j["motion"].at("joint_period_s").get<double>(), 0.04, 1e-6);
 }
 
+// kinematics.head_turn.reaim_min_deg: a baby's cry from a TV at -30° in a reverberant room. Its
+// first 15 ms localise it behind the robot; by default the turn is re-aimed on the 150 ms
+// direction and the robot finds the TV; with re-aiming off (180) it looks behind itself.
+TEST(ConfigSections, TheReaimSettingDecidesWhetherTheRobotCorrectsItsFirstTurn) {
+  REQUIRE_SHIPPED_MODELS();
+  const auto reaimed = run_startle(trial_args("tv_baby_cry", {}));
+  ASSERT_EQ(reaimed.exit_code, 0) << reaimed.out << reaimed.err;
+  const json a = reaimed.last_json();
+  EXPECT_NEAR(a["views"][0]["yaw_deg"].get<double>(), -30, 10) << a["views"].dump();
+  EXPECT_EQ(a.at("verdict"), "television");
+  const auto first_only = run_startle(trial_args("tv_baby_cry", {"kinematics.head_turn.reaim_min_deg=180"}));
+  ASSERT_EQ(first_only.exit_code, 0) << first_only.out << first_only.err;
+  const json b = first_only.last_json();
+  EXPECT_GT(std::abs(b["views"][0]["yaw_deg"].get<double>() + 30), 90) << b["views"].dump();
+  EXPECT_EQ(b.at("verdict"), "not in view");
+}
+
 // detector, sound and fusion: the models and tables come from their own sections (a missing file
 // there stops the command with an error naming it, before any trial).
 TEST(ConfigSections, DetectorSoundAndFusionFilesComeFromTheirSections) {

@@ -192,6 +192,71 @@ TEST(FearModule, SourceOutOfViewIsNotInView) {
   EXPECT_FALSE(rec->observations.empty()) << rec->to_json()["views"].dump();  // the person was seen
 }
 
+// The first direction (the hearing's LoudSound) is 40° off; the refined one, 0.1 s later, is
+// right: the turn is re-aimed before the pictures, so the views centre on the dog and find it.
+// Within reaim_min_deg of the first, or with re-aiming off, the turn stays where it went.
+TEST(FearModule, ARefinedDirectionReaimsTheTurnBeforeThePictures) {
+  const auto red = board("red", {30, 30, 220}), blue = board("blue", {220, 30, 30});
+  // A bark from 40°, heard first at `first_deg`, then (0.1 s later) at 40°.
+  struct Run {
+    std::unique_ptr<Rig> rig;
+    std::string id;
+    std::optional<TrialRecord> rec;
+  };
+  auto run = [&](double first_deg, double wait_s) {
+    FearModuleParams p;
+    p.reaim_wait_s = wait_s;
+    p.reaim_min_deg = 10;
+    Run r;
+    r.rig = std::make_unique<Rig>(std::vector<robot::SceneObjectSpec>{object("dog", red, 40), object("human", blue, -90)}, first_deg, p);
+    r.rig->hearing->set_refined_azimuth(40, 0.1);
+    r.id = r.rig->fm->start_scenario("reaim", sound(500, 40), 7, "dog");
+    r.rec = r.rig->fm->wait_for(r.id, 30);
+    return r;
+  };
+  {
+    const auto r = run(0, 0.5);
+    ASSERT_TRUE(r.rec);
+    const auto& rec = r.rec;
+    ASSERT_EQ(rec->state, "done") << rec->abort_reason;
+    ASSERT_TRUE(rec->reaimed_from_deg);
+    EXPECT_NEAR(*rec->reaimed_from_deg, 0, 1e-9);
+    EXPECT_NEAR(rec->world_azimuth_deg, 40, 1e-9);
+    EXPECT_NEAR(rec->turn_plan.view_azimuths_deg[0], 40, 1.0);
+    for (std::size_t v = 0; v < 3; ++v)
+      EXPECT_NEAR((rec->views[v].head_yaw_rad + rec->views[v].body_yaw_rad) * 180 / M_PI, rec->turn_plan.view_azimuths_deg[v], 0.5);
+    EXPECT_EQ(rec->verdict->label(), "dog");
+    EXPECT_NEAR(rec->to_json()["reaimed_from_deg"].get<double>(), 0, 1e-9);
+    // The stream says so (the dashboard's sound panel and the video draw the new direction).
+    const auto published = r.rig->of(r.id, event::kSoundDirection);
+    ASSERT_EQ(published.size(), 1u);
+    const auto* d = published[0].as<payload::SoundDirection>();
+    ASSERT_TRUE(d);
+    EXPECT_NEAR(d->azimuth_deg, 40, 1e-9);
+    EXPECT_NEAR(d->world_azimuth_deg, 40, 1e-9);
+    EXPECT_NEAR(d->reaimed_from_deg, 0, 1e-9);
+    EXPECT_GT(published[0].t, 0.09);  // after the refined direction came (0.1 s), before the pictures
+    EXPECT_LT(published[0].t, r.rig->of(r.id, event::kFrame).at(0).t);
+  }
+  {
+    const auto r = run(35, 0.5);  // 5° off: not worth a second turn
+    ASSERT_TRUE(r.rec);
+    ASSERT_EQ(r.rec->state, "done") << r.rec->abort_reason;
+    EXPECT_FALSE(r.rec->reaimed_from_deg);
+    EXPECT_NEAR(r.rec->world_azimuth_deg, 35, 1e-9);
+    EXPECT_FALSE(r.rec->to_json().contains("reaimed_from_deg"));
+    EXPECT_TRUE(r.rig->of(r.id, event::kSoundDirection).empty());
+  }
+  {
+    const auto r = run(0, 0);  // re-aiming off
+    ASSERT_TRUE(r.rec);
+    ASSERT_EQ(r.rec->state, "done") << r.rec->abort_reason;
+    EXPECT_FALSE(r.rec->reaimed_from_deg);
+    EXPECT_NEAR(r.rec->world_azimuth_deg, 0, 1e-9);
+    EXPECT_NEAR(r.rec->turn_plan.view_azimuths_deg[0], 0, 1.0);
+  }
+}
+
 TEST(FearModule, DistanceDecidesBetweenTwoCandidates) {
   // A scream from -20°: two people, one at -22° and one at +8°; both in view, the near one wins.
   const auto blue = board("blue", {220, 30, 30});

@@ -4,6 +4,7 @@
 
 #include <fstream>
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "core/audio/audio_io.hpp"
 #include "core/config/config_loader.hpp"
@@ -24,10 +25,13 @@ std::filesystem::path scenario_dir() { return test::source_dir() / "config" / "s
 
 TEST(Scenarios, ShippedScenariosAreValidAndCoverNotInView) {
   const auto all = load_scenarios(scenario_dir());
-  ASSERT_GE(all.size(), 4u);
+  ASSERT_GE(all.size(), 9u);
   const auto table = fusion::RelationTable::load(test::source_dir() / "config" / "relations.json");
   bool not_in_view = false;
+  std::set<std::string> verdicts, classes;
   for (const auto& s : all) {
+    verdicts.insert(s.expected_verdict);
+    classes.insert(s.sound_class);
     SCOPED_TRACE(s.name);
     EXPECT_FALSE(s.sound_source.empty()) << "say where the sound comes from";
     EXPECT_EQ(s.sound_file.string().rfind("/usr/share/", 0), 0u) << "sounds come from Debian packages";
@@ -40,6 +44,10 @@ TEST(Scenarios, ShippedScenariosAreValidAndCoverNotInView) {
     EXPECT_FALSE(s.objects.empty());
   }
   EXPECT_TRUE(not_in_view);
+  // What config/scenarios/README.md promises: four of Table 1's five objects (no door: see there)
+  // and six sound classes.
+  for (const char* object : {"dog", "human", "window", "television"}) EXPECT_TRUE(verdicts.count(object)) << object;
+  EXPECT_GE(classes.size(), 6u);
   EXPECT_EQ(find_scenario(scenario_dir(), "dog_bark").azimuth_deg, 35);
   EXPECT_THROW(find_scenario(scenario_dir(), "nope"), std::invalid_argument);
 }

@@ -26,6 +26,14 @@ class EnergyHearing : public pipeline::Hearing {
     double e = 0;
     for (float v : block.channels[0]) e += double(v) * v;
     const double db = 10 * std::log10(e / block.frames() + 1e-12);
+    if (pending_ && refined_ && !refined_sent_ && t >= pending_->t0_s + refined_->second) {
+      pipeline::HearingEvent de;
+      de.kind = pipeline::HearingEvent::Kind::Direction;
+      de.onset = *pending_;
+      de.onset.azimuth_deg = refined_->first;
+      out.push_back(de);
+      refined_sent_ = true;
+    }
     if (pending_) {
       if (t + block.duration_s() >= pending_->t0_s + clip_s_) {
         pipeline::HearingEvent ce;
@@ -50,6 +58,7 @@ class EnergyHearing : public pipeline::Hearing {
       s.confidence = 0.9;
       s.level_dbfs = db;
       pending_ = s;
+      refined_sent_ = false;
       pipeline::HearingEvent ev;
       ev.onset = s;
       out.push_back(ev);
@@ -59,11 +68,15 @@ class EnergyHearing : public pipeline::Hearing {
   }
   void set_sensitivity(double s) override { jump_db_ = 30 - 20 * s; }
   void set_azimuth(double a) { azimuth_ = a; }
+  // Also send a refined direction (HearingEvent::Kind::Direction) `after_s` after each onset.
+  void set_refined_azimuth(double a, double after_s) { refined_ = std::make_pair(a, after_s); }
 
  private:
   double azimuth_, clip_s_;
   double floor_db_ = -60, jump_db_ = 20, min_dbfs_ = -40, refractory_until_ = 0;
   std::optional<pipeline::LoudSound> pending_;
+  std::optional<std::pair<double, double>> refined_;  // azimuth, delay after the onset
+  bool refined_sent_ = false;
   std::deque<std::pair<double, audio::AudioClip>> history_;
 };
 

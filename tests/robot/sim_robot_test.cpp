@@ -131,7 +131,11 @@ TEST(SimRobot, MicrophoneStreamCarriesEmittedSound) {
     blocks.push_back(b);
   });
   const double t_emit = robot.emit_sound(std::vector<float>(1600, 0.5f), 16000, {}, 0.05);
+  // Until it has played out, sounds_end_s() is its last sample's time (0.1 s of audio).
+  EXPECT_NEAR(robot.sounds_end_s(), t_emit + 0.1, 1.0 / 16000);
   std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  EXPECT_GE(robot.sounds_end_s(), robot.now_s() - 1e-3);  // played out: now
+  EXPECT_LE(robot.sounds_end_s(), robot.now_s() + 1e-3);
   robot.stop_audio();
   std::lock_guard l(m);
   ASSERT_GT(blocks.size(), 10u);

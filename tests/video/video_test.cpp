@@ -63,6 +63,16 @@ TEST(VideoTimeline, EventTimesFromTheStoredTrial) {
   EXPECT_NEAR(tl.yaw_deg_at(10), 55, 1e-9);
 }
 
+// A re-aimed turn (sound_direction): the video draws the sound where the robot finally looked.
+TEST(VideoTimeline, AReaimedTurnMovesTheSoundsDirection) {
+  store::Store store(scratch_dir("video-timeline-reaim"));
+  const auto s = write_synthetic_trial(store);
+  EXPECT_NEAR(video::load_timeline(store, s.id).azimuth_deg, 40, 1e-9);
+  store.record_event(s.id, 1000, "sound_direction", 0.2,
+                     {{"azimuth_deg", 55.0}, {"world_azimuth_deg", 55.0}, {"reaimed_from_deg", 40.0}, {"confidence", 0.8}});
+  EXPECT_NEAR(video::load_timeline(store, s.id).azimuth_deg, 55, 1e-9);
+}
+
 TEST(VideoTiming, FrameCountIsDurationTimesFpsWithinOneFrame) {
   for (int fps : {25, 30})
     for (double d : {0.04, 1.0, 3.2, 7.77, 41.3}) {

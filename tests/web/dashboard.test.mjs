@@ -106,7 +106,11 @@ function checkAgainstRecord(shown, record, where) {
   if (stage.sound_classes) assert(shown.topClass === stage.sound_classes.classes[0].name, `${where}: top class bar ${shown.topClass}`);
   assert(shown.timings.Total === round3(record.timings_ms.total_ms), `${where}: total ${shown.timings.Total} s = ${record.timings_ms.total_ms} ms`);
   assert(shown.timings['Sound classification'] === round3(record.timings_ms.classification_ms), `${where}: classification time`);
-  assert(shown.polar.includes(`estimated ${stage.loud_sound.azimuth_deg.toFixed(1)}°`), `${where}: azimuth ${shown.polar}`);
+  // A re-aimed turn (sound_direction) shows the corrected direction and names the first one.
+  const estimated = stage.sound_direction
+    ? `estimated ${stage.sound_direction.azimuth_deg.toFixed(1)}° (first ${stage.loud_sound.azimuth_deg.toFixed(1)}°, re-aimed)`
+    : `estimated ${stage.loud_sound.azimuth_deg.toFixed(1)}°`;
+  assert(shown.polar.includes(estimated), `${where}: azimuth ${shown.polar} (expected "${estimated}")`);
   if (Number.isFinite(stage.loud_sound.true_azimuth_deg))
     assert(shown.polar.includes(`true ${stage.loud_sound.true_azimuth_deg.toFixed(1)}°`), `${where}: ground-truth azimuth shown`);
 }

@@ -18,6 +18,8 @@ export class SoundPanel {
   clear() {
     this.onset = null;
     this.marks = [];
+    if (this.timeline) delete this.timeline.dataset.marks;
+    delete this.polarText.dataset.reaimed;
     this.classes.replaceChildren();
     this.classes.dataset.count = '0';
     this.polarText.textContent = '–';
@@ -56,6 +58,7 @@ export class SoundPanel {
   onLoudSound(e) {
     if (e.ignored) return;
     this.onset = e;
+    delete this.polarText.dataset.reaimed;
     if (!Number(this.meter.parentElement.dataset.live)) this.setLevel(e.level_dbfs, 'onset');
     const truth = Number.isFinite(e.true_azimuth_deg) ? `, true ${e.true_azimuth_deg.toFixed(1)}°` : '';
     const level = Number.isFinite(e.level_dbfs) ? `, onset ${e.level_dbfs.toFixed(1)} dBFS` : '';
@@ -64,10 +67,23 @@ export class SoundPanel {
     this.mark(0, 'onset');
   }
 
+  // The turn was re-aimed on the hearing's longer look (sound_direction): draw and name that one.
+  onSoundDirection(e, rel) {
+    if (!this.onset) return;
+    const first = this.onset.azimuth_deg;
+    this.onset = { ...this.onset, azimuth_deg: e.azimuth_deg, confidence: e.confidence };
+    const truth = Number.isFinite(this.onset.true_azimuth_deg) ? `, true ${this.onset.true_azimuth_deg.toFixed(1)}°` : '';
+    this.polarText.textContent = `estimated ${e.azimuth_deg.toFixed(1)}° (first ${first.toFixed(1)}°, re-aimed)${truth}, confidence ${(e.confidence * 100).toFixed(0)} %`;
+    this.polarText.dataset.reaimed = 'true';
+    this.drawPolar();
+    this.mark(rel, 're-aim');
+  }
+
   // A stage event at t seconds after the onset, for the timeline.
   mark(t, label) {
     if (!Number.isFinite(t)) return;
     this.marks.push({ t, label });
+    this.timeline.dataset.marks = this.marks.map((m) => m.label).join(',');  // what the canvas shows, for tests
     this.drawTimeline();
   }
 

@@ -70,6 +70,7 @@ export class TrialView {
         if (rel !== undefined) this.timings.update({ onset_to_first_command_ms: rel * 1000 });  // exact at the end
         break;
       case 'loud_sound': this.sound.onLoudSound(e); break;
+      case 'sound_direction': this.sound.onSoundDirection(e, rel); break;
       case 'motion_planned':
         if (rel !== undefined) this.timings.update({ onset_to_arm_command_ms: rel * 1000 });
         this.trajectory.setPlanned(e);
