@@ -251,12 +251,14 @@ void FearModule::on_audio(const robot::AudioBlock& block) {
       std::lock_guard lock(mutex_);
       active = active_;
     }
-    if (e.kind == HearingEvent::Kind::Direction) {  // never an onset of its own
-      if (active && std::fabs(e.onset.t0_s - active->rec.onset.t0_s) < kSameOnsetS) active->set_refined_direction(e.onset);
+    // A direction or a clip is never an onset of its own: it goes to the trial of its onset, if any.
+    const bool of_active = active && std::fabs(e.onset.t0_s - active->rec.onset.t0_s) < kSameOnsetS;
+    if (e.kind == HearingEvent::Kind::Direction) {
+      if (of_active) active->set_refined_direction(e.onset);
       continue;
     }
     if (e.kind == HearingEvent::Kind::Clip) {
-      if (active && std::fabs(e.onset.t0_s - active->rec.onset.t0_s) < kSameOnsetS) active->add_clip(std::move(e));
+      if (of_active) active->add_clip(std::move(e));
       continue;
     }
     const auto d = admission_.on_onset(e.onset, armed_);

@@ -7,7 +7,7 @@
 // runs the scenario again with that seed and the same arm motion; after a restart of an armed
 // server the page says the robot was disarmed by the restart, until an operator arms or disarms.
 // Screenshots: artifacts/screenshots/details-*.png.
-import { api as rest, assert, launchBrowser, newPage, screenshot, sleep, startServer, waitIdle as waitIdleAs } from './support/harness.mjs';
+import { api as rest, assert, launchBrowser, newPage, screenshot, sleep, startServer, waitIdle as waitIdleAs, waitTrialDone } from './support/harness.mjs';
 
 const TOKEN = 'details-test-operator-token-0123456789abcd';
 const TRIAL_TIMEOUT = 180000;  // a trial under ASan on a loaded machine
@@ -17,15 +17,7 @@ const api = (server, path, opts = {}) => rest(server, path, { token: TOKEN, ...o
 
 const waitIdle = (server) => waitIdleAs(server, { token: TOKEN });
 
-async function waitDone(server, id) {
-  const deadline = Date.now() + TRIAL_TIMEOUT;
-  for (;;) {
-    const r = await api(server, `/api/trials/${id}`);
-    if (r.status === 200 && r.json.status !== 'running') return r.json;
-    if (Date.now() > deadline) throw new Error(`trial ${id} did not finish`);
-    await sleep(200);
-  }
-}
+const waitDone = (server, id) => waitTrialDone(server, id, { token: TOKEN, timeoutMs: TRIAL_TIMEOUT });
 
 const motionOf = (t) => t.events.find((e) => e.type === 'motion_planned')?.data;
 

@@ -3,7 +3,7 @@
 // then draws and names the corrected direction (not the first one), the timeline marks the
 // re-aim, and the stored trial keeps the sound_direction event. Screenshot:
 // artifacts/screenshots/reaim-sound-panel.png.
-import { api as rest, assert, launchBrowser, newPage, screenshot, sleep, startServer } from './support/harness.mjs';
+import { api as rest, assert, launchBrowser, newPage, screenshot, startServer, waitTrialDone } from './support/harness.mjs';
 
 const TOKEN = 'reaim-test-operator-token-0123456789abcdef';
 const TRIAL_TIMEOUT = 180000;  // a trial under ASan on a loaded machine
@@ -33,15 +33,7 @@ try {
   assert((marks ?? '').split(',').includes('re-aim'), `the timeline marks the re-aim (${marks})`);
 
   // The stored trial: its sound_direction event, and the views at the TV.
-  const deadline = Date.now() + TRIAL_TIMEOUT;
-  let t;
-  for (;;) {
-    t = await api(server, `/api/trials/${id}`);
-    if (t.status === 200 && t.json.status !== 'running') break;
-    if (Date.now() > deadline) throw new Error(`trial ${id} did not finish`);
-    await sleep(200);
-  }
-  const stored = t.json;
+  const stored = await waitTrialDone(server, id, { token: TOKEN, timeoutMs: TRIAL_TIMEOUT });
   const dir = stored.events.find((e) => e.type === 'sound_direction');
   assert(dir, 'the stored trial keeps the sound_direction event');
   assert(Math.abs(dir.data.world_azimuth_deg - estimated) < 0.1, `the same direction as the panel (${dir.data.world_azimuth_deg} vs ${estimated})`);

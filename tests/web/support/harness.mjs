@@ -108,6 +108,17 @@ export async function waitIdle(server, { token, timeoutMs = 60000 } = {}) {
   }
 }
 
+// Waits until the stored trial `id` has finished (done or aborted) and returns it.
+export async function waitTrialDone(server, id, { token, timeoutMs = 180000 } = {}) {
+  const deadline = Date.now() + timeoutMs;
+  for (;;) {
+    const r = await api(server, `/api/trials/${id}`, { token });
+    if (r.status === 200 && r.json.status !== 'running') return r.json;
+    if (Date.now() > deadline) throw new Error(`trial ${id} did not finish`);
+    await sleep(200);
+  }
+}
+
 export function assert(cond, message) {
   if (!cond) throw new Error(`assertion failed: ${message}`);
 }
