@@ -25,7 +25,7 @@ struct WatcherConfig {
   // Early clips (pre-roll + each of these after the onset, increasing) come first, so the
   // classifier can decide before the full clip has arrived; points ≥ post_onset_s are covered by
   // the full clip. Empty: the full clip only.
-  std::vector<double> early_clips_s = {1.0, 1.5, 2.0};
+  std::vector<double> early_clips_s = {1.0, 1.4, 2.0};
   double doa_early_window_s = 0.015; // LoudSound localises on this much audio after the onset...
   // ...unless that direction could as well be its front/back mirror (DoaResult::front_back_margin
   // below this): then it waits for more audio, up to doa_early_max_window_s, until the margin is

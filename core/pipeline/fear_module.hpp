@@ -24,6 +24,7 @@
 #include "core/audio/audio_level.hpp"
 #include "core/fusion/source_scorer.hpp"
 #include "core/pipeline/admission.hpp"
+#include "core/pipeline/early_decision.hpp"
 #include "core/pipeline/event_bus.hpp"
 #include "core/pipeline/ports.hpp"
 #include "core/pipeline/trial_context.hpp"
@@ -61,9 +62,9 @@ struct FearModuleParams {
   double reaim_min_deg = 10;
   double arms_timeout_s = 20;  // allowance after the planned arm motion should have ended
   double clip_timeout_s = 8;
-  // The early clip (the hearing's first second) decides the sound when its most likely class has
-  // at least this probability; otherwise the trial waits for the full clip (> 1: always waits).
-  double early_min_probability = 0.8;
+  // When an early clip (audio.early_clips_s) names the sound; otherwise the trial waits for the
+  // next clip, and the full one decides.
+  EarlyDecisionRule early;
   double scenario_onset_timeout_s = 3;   // a scenario's sound must be heard within this
   double distance_scale_deg = 45.45;     // Eq. 2 distance 1 at this offset from the sound
   double merge_bearing_deg = 8;          // same object seen in two views within this = one object

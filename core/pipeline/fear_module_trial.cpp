@@ -114,7 +114,7 @@ void FearModule::run_trial(TrialContext& t) {
                              guard);
     });
     hearing.emplace([&] {
-      auto h = hear(*c_.classifier, guard, {params_.clip_timeout_s, params_.early_min_probability});
+      auto h = hear(*c_.classifier, guard, {params_.clip_timeout_s, params_.early});
       if (!h) return h;
       std::string clip_path;
       if (!params_.clip_dir.empty()) clip_path = write_clip_wav(params_.clip_dir, rec.id, h->clip.clip);

@@ -36,8 +36,10 @@ std::optional<Heard> hear(const SoundClassifierPort& classifier, const TrialGuar
       throw std::runtime_error("classifier returned the wrong number of probabilities");
     h.early = clip->early;
     h.clip = std::move(*clip);
+    // The clip classified before this one, when it was an early one too (a full clip always decides).
+    const std::vector<float> previous = best && best->early ? best->probabilities : std::vector<float>{};
     best = std::move(h);
-    if (!best->early || best->top_probability() >= params.early_min_probability) return best;
+    if (!best->early || early_clip_decides(params.early, best->probabilities, previous)) return best;
   }
 }
 

@@ -1,12 +1,14 @@
 // Hear: waits for the trial's captured clips and classifies them. The hearing first delivers
-// early clips (audio.early_clips_s after the onset, e.g. 1, 1.5 and 2 s): the first the classifier
-// is sure of decides at once; when none is, the full clip (watcher.post_onset_s) decides.
+// early clips (audio.early_clips_s after the onset, e.g. 1, 1.4 and 2 s): the first that the early
+// decision rule accepts (core/pipeline/early_decision) decides at once; when none does, the full
+// clip (watcher.post_onset_s) decides.
 #pragma once
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/pipeline/early_decision.hpp"
 #include "core/pipeline/ports.hpp"
 #include "core/pipeline/trial_context.hpp"
 
@@ -14,8 +16,7 @@ namespace startle::pipeline {
 
 struct HearParams {
   double clip_timeout_s = 8;  // from the trial's start: no clip by then fails the trial
-  // An early clip decides when its most likely class has at least this probability (> 1: never).
-  double early_min_probability = 0.8;
+  EarlyDecisionRule early;
 };
 
 struct Heard {

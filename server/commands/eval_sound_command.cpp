@@ -17,6 +17,7 @@
 #include "server/cli/command_registry.hpp"
 #include "server/cli/config_options.hpp"
 #include "server/cli/json_output.hpp"
+#include "server/product/product_pipeline.hpp"
 
 namespace {
 
@@ -30,6 +31,7 @@ struct EvalSoundOptions {
   std::uint64_t seed = 1;
   bool json = false;
   bool early_policy = false;
+  bool per_file = false;
 };
 
 // A trial's view of a recording: from the watcher's pre-roll before the clip's main onset to
@@ -94,15 +96,16 @@ int run_model(const EvalSoundOptions& o) {
                                           : std::filesystem::path(o.model);
   const auto model = load_sound_classifier(model_file);
   // --early-policy: each recording as the trial hears it: the early clips in turn, deciding on the
-  // first whose top class reaches sound.early_min_probability, else on the full clip; with the
-  // config's clip lengths.
-  double pre_roll_s = 1, full_s = 2.5, early_min = 0.8;
+  // first the trial's early decision rule accepts, else on the full clip; with the config's clip
+  // lengths.
+  double pre_roll_s = 1, full_s = 2.5;
+  startle::pipeline::EarlyDecisionRule rule;
   std::vector<double> points;  // the early clips' ends after the onset, before the full clip's
   if (o.early_policy) {
     const auto cfg = startle::cli::load_command_config(o.config, o.overrides);
     pre_roll_s = cfg.at("audio.pre_roll_s").get<double>();
     full_s = cfg.at("audio.post_onset_s").get<double>();
-    early_min = cfg.at("sound.early_min_probability").get<double>();
+    rule = startle::pipeline::early_decision_rule(cfg);
     for (double t : cfg.at("audio.early_clips_s").get<std::vector<double>>())
       if (t < full_s) points.push_back(t);
   }
@@ -138,7 +141,7 @@ int run_model(const EvalSoundOptions& o) {
         auto full = heard_until(full_s);
         std::size_t decided = points.size();  // the full clip
         for (std::size_t k = 0; k < points.size() && decided == points.size(); ++k)
-          if (early[k][static_cast<std::size_t>(top(early[k]))] >= early_min) decided = k;
+          if (startle::pipeline::early_clip_decides(rule, early[k], k > 0 ? early[k - 1] : std::vector<float>{})) decided = k;
         if (it != classes.end()) {
           const int truth = static_cast<int>(it - classes.begin());
           ++policy_n;
@@ -168,13 +171,24 @@ int run_model(const EvalSoundOptions& o) {
   j["model"] = model_file.string();
   j["classes"] = classes;
   j["not_covered"] = not_covered_json(classes, uncovered);
+  if (o.per_file) {
+    // Each scored clip: its label, the answer (top class and its probability) and the label's probability.
+    nlohmann::json files = nlohmann::json::array();
+    for (const auto& pr : predictions) {
+      const auto top = static_cast<std::size_t>(std::max_element(pr.probs.begin(), pr.probs.end()) - pr.probs.begin());
+      files.push_back({{"file", pr.file}, {"label", classes[static_cast<std::size_t>(pr.label)]}, {"predicted", classes[top]},
+                       {"p", pr.probs[top]}, {"p_label", pr.probs[static_cast<std::size_t>(pr.label)]}});
+    }
+    j["files"] = files;
+  }
   j["background_max_prob"] = eval::distribution_json(background_max);
   if (o.early_policy && policy_n > 0) {
     nlohmann::json per_point = nlohmann::json::array();
     for (std::size_t k = 0; k < points.size(); ++k)
       per_point.push_back({{"after_s", points[k]}, {"accuracy", static_cast<double>(point_right[k]) / policy_n},
                            {"decided_share", static_cast<double>(point_taken[k]) / policy_n}});
-    j["early_policy"] = {{"early_clips_s", points}, {"full_clip_s", full_s}, {"early_min_probability", early_min},
+    j["early_policy"] = {{"early_clips_s", points}, {"full_clip_s", full_s}, {"early_min_probability", rule.min_probability},
+                         {"early_agree_min_probability", rule.agree_min_probability},
                          {"accuracy_early_clip", points.empty() ? nlohmann::json(nullptr) : nlohmann::json(per_point[0]["accuracy"])},
                          {"accuracy_full_clip", static_cast<double>(full_right) / policy_n},
                          {"early_share", static_cast<double>(early_taken) / policy_n},
@@ -201,13 +215,16 @@ startle::cli::CommandRegistration registration{{"eval", "sound", "Evaluate the s
   app.add_option("--confusion-png", o->png, "also draw the confusion matrix into this PNG");
   app.add_flag("--early-policy", o->early_policy,
                "score each recording as a trial hears it: the first early clip (audio.early_clips_s after its onset) whose top "
-               "class reaches sound.early_min_probability, else the full clip (audio.post_onset_s)");
+               "class reaches sound.early_min_probability (or two in a row name the same class with sound.early_agree_min_probability), "
+               "else the full clip (audio.post_onset_s)");
+  app.add_flag("--per-file", o->per_file, "also list every scored clip: file, label, predicted class, its probability (p) and the label's (p_label)");
   app.add_option("--option", o->train_options, "training option for the folds, KEY.PATH=VALUE (e.g. augment.pitch_probability=0); repeatable");
   app.add_option("--jobs", o->jobs, "folds trained at once, one thread each (same result for any value)")->check(CLI::Range(1, 64));
   startle::cli::add_json_flag(app, o->json);
   return [o] {
     if (o->folds && !o->model.empty()) throw startle::cli::UsageError("--folds trains its own models; it cannot be combined with --model");
     if (!o->folds && !o->train_options.empty()) throw startle::cli::UsageError("--option sets how the folds train; it needs --folds");
+    if (o->folds && o->per_file) throw startle::cli::UsageError("--per-file lists a model's answers; it cannot be combined with --folds");
     if (o->folds && o->early_policy) throw startle::cli::UsageError("--early-policy scores a model; it cannot be combined with --folds");
     return o->folds ? run_folds(*o) : run_model(*o);
   };

@@ -177,7 +177,7 @@ std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg, Event
   fp.reaim_wait_s = fp.reaim_min_deg < 180 ? cfg.at("audio.doa.window_s").get<double>() + 0.1 : 0.0;
   fp.arms_timeout_s = pc["arms_timeout_s"].get<double>();
   fp.clip_timeout_s = pc["clip_timeout_s"].get<double>();
-  fp.early_min_probability = cfg.at("sound.early_min_probability").get<double>();
+  fp.early = early_decision_rule(cfg);
   fp.scenario_onset_timeout_s = pc["scenario_onset_timeout_s"].get<double>();
   fp.merge_bearing_deg = cfg.at("detector.merge_tolerance_deg").get<double>();
   fp.wait_arms_before_done = pc["wait_arms_before_done"].get<bool>();
@@ -188,6 +188,14 @@ std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg, Event
   out->fear_ = std::make_unique<FearModule>(out->robot_, std::move(c), fp, bus, emitter);
   out->fear_->start();
   return out;
+}
+
+EarlyDecisionRule early_decision_rule(const config::Config& cfg) {
+  EarlyDecisionRule r;
+  r.min_probability = cfg.at("sound.early_min_probability").get<double>();
+  r.agree_min_probability = cfg.at("sound.early_agree_min_probability").get<double>();
+  check_early_decision_rule(r);
+  return r;
 }
 
 }  // namespace startle::pipeline

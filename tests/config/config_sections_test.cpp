@@ -240,4 +240,37 @@ TEST(ConfigSections, TheEarlyDecisionSettingsChooseWhichClipNamesTheSound) {
   EXPECT_DOUBLE_EQ(never["early_policy"]["decision_after_onset_s_median"].get<double>(), never["early_policy"]["full_clip_s"].get<double>());
   // The first second alone is a worse answer than the full clip on real recordings.
   EXPECT_LT(always["early_policy"]["accuracy_early_clip"].get<double>(), always["early_policy"]["accuracy_full_clip"].get<double>());
+  // sound.early_agree_min_probability: at 0 any two early clips in a row that name the same class
+  // decide, so more recordings are decided early than with agreement off (1), and only on the
+  // later points (the first clip has no predecessor to agree with).
+  const json agree_any = policy({"sound.early_agree_min_probability=0"});
+  const json agree_off = policy({"sound.early_agree_min_probability=1"});
+  EXPECT_EQ(agree_any["early_policy"]["early_agree_min_probability"].get<double>(), 0.0);
+  EXPECT_GT(agree_any["early_policy"]["early_share"].get<double>(), agree_off["early_policy"]["early_share"].get<double>());
+  EXPECT_DOUBLE_EQ(agree_any["early_policy"]["points"].at(0)["decided_share"].get<double>(),
+                   agree_off["early_policy"]["points"].at(0)["decided_share"].get<double>());
+  EXPECT_GT(agree_any["early_policy"]["points"].at(1)["decided_share"].get<double>(),
+            agree_off["early_policy"]["points"].at(1)["decided_share"].get<double>());
+}
+
+// `eval sound --per-file` lists each scored clip with the model's answer; the list agrees with
+// the summary (its share of right answers is the accuracy) and p is the most likely class's.
+TEST(EvalSoundCommand, PerFileListsEveryClipsAnswer) {
+  REQUIRE_SHIPPED_MODELS();
+  const auto sounds = startle::test::data_dir() / "sounds";
+  STARTLE_REQUIRE_PATH(sounds / "metadata.csv");
+  const auto r = run_startle({"eval", "sound", "--data", sounds.string(), "--per-file", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = r.last_json();
+  const auto& files = j.at("files");
+  ASSERT_EQ(files.size(), j.at("n").get<std::size_t>());
+  int right = 0;
+  for (const auto& f : files) {
+    right += f.at("predicted") == f.at("label") ? 1 : 0;
+    EXPECT_GE(f.at("p").get<double>(), f.at("p_label").get<double>()) << f.dump();
+    if (f.at("predicted") == f.at("label")) EXPECT_DOUBLE_EQ(f.at("p").get<double>(), f.at("p_label").get<double>());
+    EXPECT_TRUE(std::filesystem::exists(f.at("file").get<std::string>())) << f.dump();
+  }
+  EXPECT_DOUBLE_EQ(static_cast<double>(right) / files.size(), j.at("accuracy").get<double>());
+  EXPECT_FALSE(run_startle({"eval", "sound", "--data", sounds.string(), "--json"}).last_json().contains("files"));
 }

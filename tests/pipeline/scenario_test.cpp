@@ -44,10 +44,9 @@ TEST(Scenarios, ShippedScenariosAreValidAndCoverNotInView) {
     EXPECT_FALSE(s.objects.empty());
   }
   EXPECT_TRUE(not_in_view);
-  // What config/scenarios/README.md promises: four of Table 1's five objects (no door: see there)
-  // and six sound classes.
-  for (const char* object : {"dog", "human", "window", "television"}) EXPECT_TRUE(verdicts.count(object)) << object;
-  EXPECT_GE(classes.size(), 6u);
+  // What config/scenarios/README.md promises: all five of Table 1's objects and seven sound classes.
+  for (const char* object : {"dog", "human", "window", "television", "door"}) EXPECT_TRUE(verdicts.count(object)) << object;
+  EXPECT_GE(classes.size(), 7u);
   EXPECT_EQ(find_scenario(scenario_dir(), "dog_bark").azimuth_deg, 35);
   EXPECT_THROW(find_scenario(scenario_dir(), "nope"), std::invalid_argument);
 }

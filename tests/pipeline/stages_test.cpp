@@ -2,6 +2,7 @@
 // Eq. 2 in decide, and the once-only value that replaced a promise two threads could set.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <thread>
 
 #include "core/pipeline/admission.hpp"
@@ -234,7 +235,7 @@ TEST(Hear, ASureEarlyClipDecidesWithoutWaitingForTheFullOne) {
   HearRig r;
   ScriptedClassifier c({{0.95f, 0.05f}});
   r.trial->add_clip(r.clip(true, 2.0));
-  const auto h = hear(c, *r.guard, {1.0, 0.8});
+  const auto h = hear(c, *r.guard, {1.0, {0.8, 2.0}});
   ASSERT_TRUE(h);
   EXPECT_TRUE(h->early);
   EXPECT_EQ(h->top_class(), "dog_bark");
@@ -252,7 +253,7 @@ TEST(Hear, AnUnsureEarlyClipWaitsForTheNextEarlyOne) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     r.trial->add_clip(r.clip(true, 2.5));
   });
-  const auto h = hear(c, *r.guard, {5.0, 0.8});
+  const auto h = hear(c, *r.guard, {5.0, {0.8, 2.0}});
   later.join();
   ASSERT_TRUE(h);
   EXPECT_TRUE(h->early);
@@ -264,10 +265,61 @@ TEST(Hear, AnUnsureEarlyClipWaitsForTheNextEarlyOne) {
   ScriptedClassifier c2({{0.1f, 0.9f}});
   r2.trial->add_clip(r2.clip(true, 2.0));
   r2.trial->add_clip(r2.clip(true, 2.5));
-  const auto h2 = hear(c2, *r2.guard, {5.0, 0.8});
+  const auto h2 = hear(c2, *r2.guard, {5.0, {0.8, 2.0}});
   ASSERT_TRUE(h2);
   EXPECT_EQ(c2.calls(), 1);
   EXPECT_NEAR(h2->clip.clip.duration_s(), 2.5, 1e-9);
+}
+
+// Two moderately sure early clips that name the same class decide on the second; two that
+// disagree, or one below the agreement bar, wait for more.
+TEST(Hear, TwoEarlyClipsThatAgreeDecideWithoutTheFullOne) {
+  const auto run = [](std::vector<std::vector<float>> answers) {
+    HearRig r;
+    ScriptedClassifier c(answers);
+    r.trial->add_clip(r.clip(true, 2.0));
+    std::thread later([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      r.trial->add_clip(r.clip(true, 2.5));
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      r.trial->add_clip(r.clip(false, 3.5));
+    });
+    const auto h = hear(c, *r.guard, {5.0, {0.8, 0.6}});
+    later.join();
+    return h;
+  };
+  const auto agree = run({{0.65f, 0.35f}, {0.7f, 0.3f}, {0.1f, 0.9f}});
+  ASSERT_TRUE(agree);
+  EXPECT_TRUE(agree->early);
+  EXPECT_EQ(agree->clips_classified, 2);
+  EXPECT_EQ(agree->top_class(), "dog_bark");
+  EXPECT_NEAR(agree->clip.clip.duration_s(), 2.5, 1e-9);
+
+  const auto disagree = run({{0.65f, 0.35f}, {0.3f, 0.7f}, {0.1f, 0.9f}});
+  ASSERT_TRUE(disagree);
+  EXPECT_FALSE(disagree->early);
+  EXPECT_EQ(disagree->clips_classified, 3);
+  EXPECT_EQ(disagree->top_class(), "door_knock");
+
+  const auto below = run({{0.55f, 0.45f}, {0.7f, 0.3f}, {0.1f, 0.9f}});  // the first is under 0.6
+  ASSERT_TRUE(below);
+  EXPECT_FALSE(below->early);
+  EXPECT_EQ(below->clips_classified, 3);
+}
+
+TEST(EarlyDecision, OneSureClipOrTwoAgreeingOnesDecide) {
+  const EarlyDecisionRule rule{0.8, 0.6};
+  EXPECT_TRUE(early_clip_decides(rule, {0.1f, 0.85f, 0.05f}, {}));
+  EXPECT_FALSE(early_clip_decides(rule, {0.1f, 0.7f, 0.2f}, {}));                  // alone, under 0.8
+  EXPECT_TRUE(early_clip_decides(rule, {0.1f, 0.7f, 0.2f}, {0.2f, 0.6f, 0.2f}));   // agree, both >= 0.6
+  EXPECT_FALSE(early_clip_decides(rule, {0.1f, 0.7f, 0.2f}, {0.2f, 0.59f, 0.21f}));  // the earlier one under 0.6
+  EXPECT_FALSE(early_clip_decides(rule, {0.7f, 0.1f, 0.2f}, {0.2f, 0.7f, 0.1f}));  // both sure enough, of different classes
+  EXPECT_FALSE(early_clip_decides({0.8, 2.0}, {0.1f, 0.79f, 0.11f}, {0.0f, 0.99f, 0.01f}));  // agreement off
+  EXPECT_FALSE(early_clip_decides(rule, {}, {}));
+  EXPECT_THROW(early_clip_decides(rule, {0.3f, 0.7f}, {0.2f, 0.7f, 0.1f}), std::invalid_argument);
+  EXPECT_THROW(check_early_decision_rule({0.8, -0.1}), std::invalid_argument);
+  EXPECT_THROW(check_early_decision_rule({std::nan(""), 0.6}), std::invalid_argument);
+  EXPECT_NO_THROW(check_early_decision_rule({0.8, 0.6}));
 }
 
 TEST(Hear, AnUnsureEarlyClipWaitsForTheFullClip) {
@@ -278,7 +330,7 @@ TEST(Hear, AnUnsureEarlyClipWaitsForTheFullClip) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     r.trial->add_clip(r.clip(false, 3.5));
   });
-  const auto h = hear(c, *r.guard, {5.0, 0.8});
+  const auto h = hear(c, *r.guard, {5.0, {0.8, 2.0}});
   later.join();
   ASSERT_TRUE(h);
   EXPECT_FALSE(h->early);
@@ -290,14 +342,14 @@ TEST(Hear, AnUnsureEarlyClipWaitsForTheFullClip) {
   HearRig r2;
   ScriptedClassifier c2({{0.6f, 0.4f}});
   r2.trial->add_clip(r2.clip(true, 2.0));
-  const auto h2 = hear(c2, *r2.guard, {0.3, 0.8});
+  const auto h2 = hear(c2, *r2.guard, {0.3, {0.8, 2.0}});
   ASSERT_TRUE(h2);
   EXPECT_TRUE(h2->early);
   EXPECT_EQ(h2->top_class(), "dog_bark");
 
   // No clip at all fails the trial with the reason; an abort ends the wait with nothing.
   HearRig r3;
-  EXPECT_THROW(hear(c2, *r3.guard, {0.2, 0.8}), std::runtime_error);
+  EXPECT_THROW(hear(c2, *r3.guard, {0.2, {0.8, 2.0}}), std::runtime_error);
   r3.trial->abort("operator stop");
-  EXPECT_FALSE(hear(c2, *r3.guard, {5.0, 0.8}));
+  EXPECT_FALSE(hear(c2, *r3.guard, {5.0, {0.8, 2.0}}));
 }
