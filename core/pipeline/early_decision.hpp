@@ -12,7 +12,7 @@ struct EarlyDecisionRule {
   double min_probability = 0.8;
   // Two early clips in a row decide when they name the same most likely class, each with at least
   // this probability (> 1: never). A classifier that is only moderately sure, but is so on 1 s and
-  // again on 1.5 s of the sound, rarely changes its mind on the rest (measured in
+  // again on 1.4 s of the sound, rarely changes its mind on the rest (measured in
   // models/sound/default/MODEL.md, "Early decisions").
   double agree_min_probability = 2.0;
 };
