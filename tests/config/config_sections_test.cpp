@@ -268,7 +268,9 @@ TEST(EvalSoundCommand, PerFileListsEveryClipsAnswer) {
   for (const auto& f : files) {
     right += f.at("predicted") == f.at("label") ? 1 : 0;
     EXPECT_GE(f.at("p").get<double>(), f.at("p_label").get<double>()) << f.dump();
-    if (f.at("predicted") == f.at("label")) EXPECT_DOUBLE_EQ(f.at("p").get<double>(), f.at("p_label").get<double>());
+    if (f.at("predicted") == f.at("label")) {
+      EXPECT_DOUBLE_EQ(f.at("p").get<double>(), f.at("p_label").get<double>());
+    }
     EXPECT_TRUE(std::filesystem::exists(f.at("file").get<std::string>())) << f.dump();
   }
   EXPECT_DOUBLE_EQ(static_cast<double>(right) / files.size(), j.at("accuracy").get<double>());
