@@ -47,10 +47,6 @@ class FearPipeline {
 
  private:
   friend std::unique_ptr<FearPipeline> build_fear_module(const config::Config& cfg, EventBus& bus);
-
-// The early decision rule of the config's sound section (sound.early_min_probability,
-// sound.early_agree_min_probability): the trial's and `eval sound --early-policy`'s.
-EarlyDecisionRule early_decision_rule(const config::Config& cfg);
   std::shared_ptr<robot::Robot> robot_;
   std::shared_ptr<robot::SimRobot> sim_;
   std::shared_ptr<robot::NaoqiRobot> naoqi_;
