@@ -93,6 +93,24 @@ TEST(SoundDataset, MetadataCsvWithCorruptFiles) {
   EXPECT_NEAR(static_cast<double>(loaded.clips[2].samples.size()), 8000.0, 2.0);
 }
 
+// A metadata.csv row may name a file by its absolute path: models/sound/packaged lists clips that
+// Debian packages install, read where the package put them (nothing is copied).
+TEST(SoundDataset, MetadataCsvReadsAbsolutePathsInPlace) {
+  const auto elsewhere = startle::test::scratch_dir("sound-installed") / "usr/share/game/laugh.wav";
+  write_tone(elsewhere, 300, 22050, 0.5);
+  const auto dir = startle::test::scratch_dir("sound-packaged-list");
+  write_text(dir / "metadata.csv",
+             "file,class,source_repo,source_path,original_id,duration_s,license\n" + elsewhere.string() +
+                 ",laughing,debian:somegame-data," + elsewhere.string() + ",game/laugh.wav,0.5,GPL-2+\n");
+  const auto index = data::index_dataset(dir);
+  ASSERT_EQ(index.records.size(), 1u);
+  EXPECT_EQ(index.records[0].file, elsewhere);
+  EXPECT_EQ(index.records[0].source, "debian:somegame-data");
+  const auto loaded = data::load_dataset(index, 16000);
+  ASSERT_EQ(loaded.clips.size(), 1u);
+  EXPECT_NEAR(static_cast<double>(loaded.clips[0].samples.size()), 8000.0, 2.0);
+}
+
 TEST(SoundDataset, Esc50Layout) {
   const auto dir = startle::test::scratch_dir("sound-esc50");
   write_tone(dir / "audio/1-100-A-0.wav", 300, 44100);
