@@ -16,6 +16,9 @@ DoaConfig with_window(DoaConfig c, double window_s) {
 // error is ≈ 2°, its p90 ≈ 20° with the unconfident estimates included).
 constexpr double kAnotherSourceDeg = 20.0;
 constexpr double kConfidentDoa = 0.6;
+// While the early direction's front/back is ambiguous it is found again on this much more audio
+// each time: fine enough to turn as soon as the click that tells front from back is in.
+constexpr double kEarlyRetryStep_s = 0.005;
 
 // Audio the DOA needs before an onset: its noise window, its pre-onset margin and 50 ms slack.
 double doa_back_s(const WatcherConfig& c) { return c.doa.noise_window_s + c.doa.pre_onset_s + 0.05; }
@@ -170,6 +173,7 @@ std::vector<WatcherEvent> SoundWatcher::process(const AudioClip& block) {
 
   const std::size_t early = early_frames(config_);
   const auto early_max = static_cast<std::size_t>(config_.doa_early_max_window_s * config_.sample_rate);
+  const auto early_step = std::max<std::size_t>(1, static_cast<std::size_t>(kEarlyRetryStep_s * config_.sample_rate));
   const auto post = static_cast<std::size_t>(config_.post_onset_s * config_.sample_rate);
   const auto pre = static_cast<std::size_t>(config_.pre_roll_s * config_.sample_rate);
   const std::size_t doa_back = doa_back_frames(config_);
@@ -181,34 +185,35 @@ std::vector<WatcherEvent> SoundWatcher::process(const AudioClip& block) {
       p.onset.jump_sample = 0;
     }
     const std::size_t s0 = p.onset.sample;
-    if (!p.announced && total_ >= s0 + early) {
-      // First on exactly the early window; while that direction's front/back is ambiguous, again
-      // on all the audio there is, up to the longer window.
-      const std::size_t longest = s0 + early_max;  // the constructor checked early_max >= early
-      const bool first = p.early_end == 0;
-      const std::size_t end = first ? s0 + early : std::min(total_, longest);
-      if (first || end > p.early_end) {
-        p.early_end = end;
-        const std::size_t from = s0 > doa_back ? s0 - doa_back : 0;
-        LoudSound e;
-        e.t0_s = time_of(s0);
-        e.level_dbfs = p.onset.level_dbfs;
-        double front_back = 1;
-        try {
-          const Doa& doa = first ? early_doa_ : longer_early_doa_;
-          const DoaResult d = doa.estimate(extract(from, end), s0 - std::max(from, ring_start_));
-          e.azimuth_deg = d.azimuth_deg;
-          e.elevation_deg = d.elevation_deg;
-          e.confidence = d.confidence;
-          front_back = d.front_back_margin;
-        } catch (const AudioError&) {
-          e.confidence = 0;  // too little audio to localise: still a loud sound
-        }
-        if (front_back >= config_.doa_early_min_front_back || end >= longest) {
-          events.emplace_back(e);
-          p.announced = true;
-          p.sound = e;
-        }
+    // First on exactly the early window; while that direction's front/back is ambiguous, again on
+    // every kEarlyRetryStep more of audio, up to the longer window. The ends are fixed relative to
+    // the onset, not to the blocks the audio happens to arrive in, so the robot's first turn does
+    // not depend on how the sound lines up with the block clock or on how late a block is handled.
+    const std::size_t longest = s0 + early_max;  // the constructor checked early_max >= early
+    while (!p.announced) {
+      const std::size_t end = p.early_end == 0 ? s0 + early : std::min(p.early_end + early_step, longest);
+      if (end > total_) break;  // not here yet
+      p.early_end = end;
+      const bool first = end == s0 + early;
+      const std::size_t from = s0 > doa_back ? s0 - doa_back : 0;
+      LoudSound e;
+      e.t0_s = time_of(s0);
+      e.level_dbfs = p.onset.level_dbfs;
+      double front_back = 1;
+      try {
+        const Doa& doa = first ? early_doa_ : longer_early_doa_;
+        const DoaResult d = doa.estimate(extract(from, end), s0 - std::max(from, ring_start_));
+        e.azimuth_deg = d.azimuth_deg;
+        e.elevation_deg = d.elevation_deg;
+        e.confidence = d.confidence;
+        front_back = d.front_back_margin;
+      } catch (const AudioError&) {
+        e.confidence = 0;  // too little audio to localise: still a loud sound
+      }
+      if (front_back >= config_.doa_early_min_front_back || end >= longest) {
+        events.emplace_back(e);
+        p.announced = true;
+        p.sound = e;
       }
     }
     if (p.announced && !p.refined && total_ >= s0 + full_win) {

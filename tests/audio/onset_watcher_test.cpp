@@ -355,22 +355,37 @@ TEST(SoundWatcher, OnsetSkipsABurstFromAnotherDirection) {
 
 namespace {
 
-// The first LoudSound of `four` pushed in 10 ms blocks, and the audio after the onset it waited for.
+// The first LoudSound of `four` pushed in blocks of `block` frames (10 ms unless told), and the
+// audio after the onset it waited for.
 struct FirstLoudSound {
   LoudSound sound;
   double waited_s = -1;  // end of the block that announced it, after `onset`
 };
-FirstLoudSound first_loud_sound(const AudioClip& four, const WatcherConfig& cfg, std::size_t onset) {
+FirstLoudSound first_loud_sound(const AudioClip& four, const WatcherConfig& cfg, std::size_t onset, std::size_t block_frames = 160) {
   SoundWatcher w(cfg, MicArray::nao_default());
-  for (std::size_t s = 0; s < four.frames(); s += 160) {
+  for (std::size_t s = 0; s < four.frames(); s += block_frames) {
+    const std::size_t end = std::min(s + block_frames, four.frames());
     AudioClip block;
     block.sample_rate = 16000;
-    for (const auto& ch : four.channels)
-      block.channels.emplace_back(ch.begin() + static_cast<long>(s), ch.begin() + static_cast<long>(std::min(s + 160, four.frames())));
+    for (const auto& ch : four.channels) block.channels.emplace_back(ch.begin() + static_cast<long>(s), ch.begin() + static_cast<long>(end));
     for (auto& e : w.push(s / 16000.0, block))
-      if (auto* l = std::get_if<LoudSound>(&e)) return {*l, (static_cast<double>(s + 160) - static_cast<double>(onset)) / 16000.0};
+      if (auto* l = std::get_if<LoudSound>(&e)) return {*l, (static_cast<double>(end) - static_cast<double>(onset)) / 16000.0};
   }
   return {};
+}
+
+// The knock of the test below: 20 ms of a knuckle's 90 Hz thump (below the DOA's 200 Hz band: its
+// front cannot be told from its back) and then the click, from 40° in a reverberant room.
+AudioClip knock_from_40deg(std::size_t onset, std::size_t n) {
+  std::vector<float> knock(n, 0.f);
+  const auto click = noise(n, db_to_amp(-22), 31);
+  for (std::size_t i = onset; i < onset + 320; ++i) knock[i] = db_to_amp(-15) * static_cast<float>(std::sin(2 * std::numbers::pi * 90 * double(i - onset) / 16000));
+  for (std::size_t i = onset + 320; i < onset + 1600; ++i) knock[i] = click[i] * static_cast<float>(std::exp(-double(i - onset - 320) / 300.0));
+  RenderOptions r;
+  r.azimuth_deg = 40;
+  r.rt60_s = 0.35;
+  r.noise_dbfs = -60;
+  return render_from_direction(knock, 16000, MicArray::nao_default(), r);
 }
 
 }  // namespace
@@ -381,15 +396,11 @@ FirstLoudSound first_loud_sound(const AudioClip& four, const WatcherConfig& cfg,
 TEST(SoundWatcher, TheFirstDirectionWaitsWhileFrontAndBackCannotBeTold) {
   const MicArray mics = MicArray::nao_default();
   const std::size_t onset = 16000, n = 16000 * 2;
-  std::vector<float> knock(n, 0.f);
-  const auto click = noise(n, db_to_amp(-22), 31);
-  for (std::size_t i = onset; i < onset + 320; ++i) knock[i] = db_to_amp(-15) * static_cast<float>(std::sin(2 * std::numbers::pi * 90 * double(i - onset) / 16000));
-  for (std::size_t i = onset + 320; i < onset + 1600; ++i) knock[i] = click[i] * static_cast<float>(std::exp(-double(i - onset - 320) / 300.0));
+  const AudioClip four = knock_from_40deg(onset, n);
   RenderOptions r;
   r.azimuth_deg = 40;
   r.rt60_s = 0.35;
   r.noise_dbfs = -60;
-  const AudioClip four = render_from_direction(knock, 16000, mics, r);
 
   WatcherConfig cfg;
   const auto waited = first_loud_sound(four, cfg, onset);
@@ -414,6 +425,24 @@ TEST(SoundWatcher, TheFirstDirectionWaitsWhileFrontAndBackCannotBeTold) {
   cfg.doa_early_max_window_s = 0.05;
   cfg.doa_early_min_front_back = 1.5;
   EXPECT_THROW(SoundWatcher(cfg, mics), AudioError);
+}
+
+// While it waits, the direction is found again on audio that ends at fixed times after the onset,
+// not wherever a block happens to end: the same knock heard in 10 ms, 7 ms or 32 ms blocks, or
+// with its onset in another place within a block, gets the same first direction. (Before, the
+// retry used all the audio there was, so the robot's first turn depended on the block clock.)
+TEST(SoundWatcher, TheWaitedDirectionDoesNotDependOnHowTheAudioIsCutIntoBlocks) {
+  const std::size_t onset = 16000, n = 16000 * 2;
+  const AudioClip four = knock_from_40deg(onset, n);
+  const WatcherConfig cfg;
+  const auto reference = first_loud_sound(four, cfg, onset, 160);
+  ASSERT_GT(reference.waited_s, cfg.doa_early_window_s + 0.005) << "the knock's first direction waited";
+  for (const std::size_t block : {112u, 512u, 173u, 1000u}) {
+    const auto other = first_loud_sound(four, cfg, onset, block);
+    EXPECT_EQ(other.sound.t0_s, reference.sound.t0_s) << block;
+    EXPECT_EQ(other.sound.azimuth_deg, reference.sound.azimuth_deg) << block << "-frame blocks";
+    EXPECT_EQ(other.sound.confidence, reference.sound.confidence) << block;
+  }
 }
 
 TEST(SoundWatcher, BadBlocksAndGaps) {

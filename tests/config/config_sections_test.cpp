@@ -187,15 +187,18 @@ TEST(ConfigSections, TheFirstDirectionWaitsUntilItsFrontAndBackAreTold) {
   const auto waited = run_startle(trial_args("knock_at_the_door", {no_reaim}));
   ASSERT_EQ(waited.exit_code, 0) << waited.out << waited.err;
   const json a = waited.last_json();
-  EXPECT_NEAR(a["views"][0]["yaw_deg"].get<double>(), 35, 10) << a["views"].dump();
-  EXPECT_EQ(a.at("verdict"), "door");
+  // On 25 ms of a knock in the room's noise the direction is good to about ±12°: where the knock
+  // lands in the simulated noise moves it (33.5° to 47.3° over 16 release runs, once 46.8° under
+  // the sanitizers), always with the door in the centre picture and far from the hasty runs' >90°.
+  EXPECT_NEAR(a["views"][0]["yaw_deg"].get<double>(), 35, 20) << a["views"].dump();
+  EXPECT_EQ(a.at("verdict"), "door") << a["views"].dump();
   EXPECT_GT(a["timings_ms"]["onset_to_first_command_ms"].get<double>(), 15) << "the first command waited for more than 15 ms of sound";
   for (const std::string& key : {std::string("audio.doa_early_min_front_back=0"), std::string("audio.doa_early_max_window_s=0.015")}) {
     const auto hasty = run_startle(trial_args("knock_at_the_door", {no_reaim, key}));
     ASSERT_EQ(hasty.exit_code, 0) << hasty.out << hasty.err;
     const json b = hasty.last_json();
     EXPECT_GT(std::abs(b["views"][0]["yaw_deg"].get<double>() - 35), 90) << key << ": " << b["views"].dump();
-    EXPECT_EQ(b.at("verdict"), "not in view") << key;
+    EXPECT_EQ(b.at("verdict"), "not in view") << key << ": " << b["views"].dump();
   }
 }
 
