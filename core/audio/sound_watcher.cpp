@@ -186,7 +186,7 @@ std::vector<WatcherEvent> SoundWatcher::process(const AudioClip& block) {
     }
     const std::size_t s0 = p.onset.sample;
     // First on exactly the early window; while that direction's front/back is ambiguous, again on
-    // every kEarlyRetryStep more of audio, up to the longer window. The ends are fixed relative to
+    // every kEarlyRetryStep_s more of audio, up to the longer window. The ends are fixed relative to
     // the onset, not to the blocks the audio happens to arrive in, so the robot's first turn does
     // not depend on how the sound lines up with the block clock or on how late a block is handled.
     const std::size_t longest = s0 + early_max;  // the constructor checked early_max >= early

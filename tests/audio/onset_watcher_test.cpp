@@ -376,16 +376,19 @@ FirstLoudSound first_loud_sound(const AudioClip& four, const WatcherConfig& cfg,
 
 // The knock of the test below: 20 ms of a knuckle's 90 Hz thump (below the DOA's 200 Hz band: its
 // front cannot be told from its back) and then the click, from 40° in a reverberant room.
+RenderOptions reverberant_room_at_40deg() {
+  RenderOptions r;
+  r.azimuth_deg = 40;
+  r.rt60_s = 0.35;
+  r.noise_dbfs = -60;
+  return r;
+}
 AudioClip knock_from_40deg(std::size_t onset, std::size_t n) {
   std::vector<float> knock(n, 0.f);
   const auto click = noise(n, db_to_amp(-22), 31);
   for (std::size_t i = onset; i < onset + 320; ++i) knock[i] = db_to_amp(-15) * static_cast<float>(std::sin(2 * std::numbers::pi * 90 * double(i - onset) / 16000));
   for (std::size_t i = onset + 320; i < onset + 1600; ++i) knock[i] = click[i] * static_cast<float>(std::exp(-double(i - onset - 320) / 300.0));
-  RenderOptions r;
-  r.azimuth_deg = 40;
-  r.rt60_s = 0.35;
-  r.noise_dbfs = -60;
-  return render_from_direction(knock, 16000, MicArray::nao_default(), r);
+  return render_from_direction(knock, 16000, MicArray::nao_default(), reverberant_room_at_40deg());
 }
 
 }  // namespace
@@ -397,10 +400,6 @@ TEST(SoundWatcher, TheFirstDirectionWaitsWhileFrontAndBackCannotBeTold) {
   const MicArray mics = MicArray::nao_default();
   const std::size_t onset = 16000, n = 16000 * 2;
   const AudioClip four = knock_from_40deg(onset, n);
-  RenderOptions r;
-  r.azimuth_deg = 40;
-  r.rt60_s = 0.35;
-  r.noise_dbfs = -60;
 
   WatcherConfig cfg;
   const auto waited = first_loud_sound(four, cfg, onset);
@@ -415,7 +414,7 @@ TEST(SoundWatcher, TheFirstDirectionWaitsWhileFrontAndBackCannotBeTold) {
   EXPECT_LE(at_once.waited_s, cfg.doa_early_window_s + 0.01);
 
   // Broadband from its first sample: announced on the first window, as before.
-  const AudioClip clear = render_from_direction(scene(n, onset, 41), 16000, mics, r);
+  const AudioClip clear = render_from_direction(scene(n, onset, 41), 16000, mics, reverberant_room_at_40deg());
   const auto clear_first = first_loud_sound(clear, cfg, onset);
   EXPECT_LE(clear_first.waited_s, cfg.doa_early_window_s + 0.01);
   EXPECT_LT(azimuth_error_deg(clear_first.sound.azimuth_deg, 40), 15.0) << clear_first.sound.azimuth_deg;
